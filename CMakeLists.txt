@@ -1,0 +1,89 @@
+# Flaps: an open re-creation of the Flaps structural-dynamics system (command `apex`).
+cmake_minimum_required(VERSION 3.20)
+project(Flaps VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+# -O2 with asserts off keeps Eigen fast; debug info helps gdb on user crashes.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
+
+option(FLAPS_BUILD_TESTS "Build the unit tests" ON)
+option(FLAPS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(LAPACK REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(assimp REQUIRED)
+find_library(READLINE_LIB readline REQUIRED)
+find_library(SUNDIALS_CVODES sundials_cvodes REQUIRED)
+find_library(SUNDIALS_NVECSERIAL sundials_nvecserial REQUIRED)
+find_library(UMFPACK_LIB umfpack REQUIRED)
+find_library(CHOLMOD_LIB cholmod REQUIRED)
+find_library(SSCONFIG_LIB suitesparseconfig REQUIRED)
+
+include_directories(SYSTEM /usr/include/suitesparse /usr/include/eigen3)
+# The default AXROOT (where demo/ lives) when the environment does not set it.
+add_compile_definitions(FLAPS_SOURCE_ROOT="${PROJECT_SOURCE_DIR}")
+
+# Warnings apply to our own targets only (third-party headers are SYSTEM).
+function(flaps_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+endfunction()
+
+# Each core library lives in src/<name>/ with headers in include/flaps/<name>/;
+# sources are globbed so that adding a file needs no edit here.
+function(flaps_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(srcs)
+    add_library(flaps_${name} STATIC ${srcs})
+    target_include_directories(flaps_${name} PUBLIC ${PROJECT_SOURCE_DIR}/include
+                               PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(flaps_${name} PUBLIC Eigen3::Eigen ${ARG_DEPS})
+    flaps_warnings(flaps_${name})
+  else()  # a library whose sources are still to come
+    add_library(flaps_${name} INTERFACE)
+    target_include_directories(flaps_${name} INTERFACE ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(flaps_${name} INTERFACE Eigen3::Eigen ${ARG_DEPS})
+  endif()
+endfunction()
+
+flaps_library(core DEPS Threads::Threads)
+flaps_library(language DEPS flaps_core)
+flaps_library(database DEPS flaps_core)
+flaps_library(parameters DEPS flaps_core)
+flaps_library(parameterizations DEPS flaps_parameters flaps_database flaps_solvers)
+flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${SUNDIALS_NVECSERIAL}
+              ${UMFPACK_LIB} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
+flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)
+flaps_library(visualization DEPS flaps_core PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB PkgConfig::OSMESA assimp::assimp)
+flaps_library(commands DEPS flaps_language flaps_database flaps_parameters flaps_parameterizations
+              flaps_solvers flaps_formats flaps_visualization)
+
+file(GLOB driver_srcs CONFIGURE_DEPENDS src/driver/*.cpp)
+add_executable(apex ${driver_srcs})
+target_include_directories(apex PRIVATE include src)
+target_link_libraries(apex PRIVATE flaps_commands ${READLINE_LIB})
+flaps_warnings(apex)
+
+
+enable_testing()
+if(FLAPS_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+add_subdirectory(demo)
+add_subdirectory(bench)
+if(FLAPS_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,2 @@
+// apex: placeholder entry point until the driver lands.
+int main() { return 0; }

@@ -1,0 +1,25 @@
+# One GoogleTest executable per area: tests/<area>/*.cpp -> test_<area>.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Reference data lives outside the project (../shared/data); tests skip when it is absent.
+set(FLAPS_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Reference data folder")
+
+file(GLOB areas LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(area ${areas})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area})
+    file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+    if(srcs)
+      add_executable(test_${area} ${srcs})
+      target_link_libraries(test_${area} PRIVATE flaps_commands GTest::gtest GTest::gtest_main)
+      target_include_directories(test_${area} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+      target_compile_definitions(test_${area} PRIVATE
+        FLAPS_SHARED_DATA="${FLAPS_SHARED_DATA}"
+        FLAPS_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${area}"
+        FLAPS_APEX="$<TARGET_FILE:apex>")
+      flaps_warnings(test_${area})
+      gtest_discover_tests(test_${area} DISCOVERY_MODE PRE_TEST
+                           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Sets up, builds, and runs one demo deck (default: the flagship flutter demo).
+# Usage: tools/run-demo.sh [deck-name]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+"$root/tools/setup.sh"
+deck=${1:-alge1}
+work="$root/build/demo/$deck.d"
+mkdir -p "$work"
+cd "$work"
+AXROOT="$root" "$root/build/apex" "$root/demo/$deck.ax"
