@@ -27,6 +27,8 @@ struct Context {
   OutputSettings output;
   std::ostream* out = &std::cout;  // output{out=} redirects
   std::ostream* err = &std::cerr;  // output{err=} redirects
+  // Owners of the files out/err point to after output{out=,err=}.
+  std::shared_ptr<std::ostream> outFile, errFile;
   std::string tmpDir;              // $axtmp: the job's AxTmp<pid> with its data blocks
   bool interactive = false;
   bool stderrIsTerminal = false;   // progress displays only when true

@@ -61,6 +61,9 @@ struct CommandCall {
   std::string name;
   std::vector<Option> options;
   SourceLoc loc;  // the command name
+  // The text between the braces as written (comments removed), echoed in the
+  // header that runWithBanner prints (10.16.4 example).
+  std::string optionsText;
 };
 
 }  // namespace flaps::lang

@@ -1,0 +1,61 @@
+#include "flaps/commands/command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+namespace flaps::commands {
+
+Registry& Registry::instance() {
+  static Registry* registry = [] {
+    auto* r = new Registry;
+    registerAllCommands(*r);
+    return r;
+  }();
+  return *registry;
+}
+
+void Registry::add(std::unique_ptr<Command> command) {
+  if (!command) throw std::logic_error("Registry::add: null command");
+  if (find(command->name())) throw std::logic_error("command registered twice: " + command->name());
+  commands_.push_back(std::move(command));
+}
+
+Command* Registry::find(const std::string& name) const {
+  for (const auto& c : commands_)
+    if (c->name() == name) return c.get();
+  return nullptr;
+}
+
+std::vector<std::string> Registry::names() const {
+  std::vector<std::string> out;
+  for (const auto& c : commands_) out.push_back(c->name());
+  return out;
+}
+
+static std::string trimLines(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  size_t e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+void runWithBanner(Command& command, const lang::CommandCall& call, Context& ctx) {
+  std::ostream& out = *ctx.out;
+  out << "------------ Apex Command " << command.name() << '\n';
+  out << call.name << " {\n";
+  std::string opts = trimLines(call.optionsText);
+  if (!opts.empty()) out << opts << '\n';
+  out.flush();
+  auto start = std::chrono::steady_clock::now();
+  command.run(call, ctx);
+  double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", sec);
+  // ctx.out may have been redirected by the command itself (output{out=}).
+  *ctx.out << "} ------------------ Apex command \"" << command.name() << "\" finished: " << buf
+           << " sec\n";
+  ctx.out->flush();
+}
+
+}  // namespace flaps::commands

@@ -1,0 +1,13 @@
+// The one table of apex commands. Each command adds exactly one line here
+// (and one #include): keep the list alphabetical.
+#include "flaps/commands/command.h"
+
+#include "commands/output.h"
+
+namespace flaps::commands {
+
+void registerAllCommands(Registry& registry) {
+  registry.add(std::make_unique<OutputCommand>());
+}
+
+}  // namespace flaps::commands
