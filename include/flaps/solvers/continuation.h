@@ -25,7 +25,8 @@
 //    and the step retried; below hmin the curve ends.
 //  - minstep (manual 10.10.3): hmax is reduced to minstepLength/minstep, so a curve that
 //    crosses a range of length minstepLength in some component takes at least minstep
-//    steps (each step moves any component by at most h).
+//    steps (each step moves any component by about h at most: exactly h t_ipc <= h in the
+//    local parameter, plus the small corrector displacement).
 //  - Limit points in component k (t_k changes sign): located by a safeguarded secant
 //    (Illinois) root find of t_k along the secant between the two points; each trial point
 //    is corrected on the hyperplane orthogonal to the secant.

@@ -1,0 +1,359 @@
+// Pseudo-arclength continuation; the mathematics is described in continuation.h.
+#include "flaps/solvers/continuation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+
+namespace flaps::solvers {
+
+const char* terminationName(Termination t) {
+  switch (t) {
+    case Termination::Bound: return "bound reached";
+    case Termination::MaxSteps: return "maximum number of steps taken";
+    case Termination::StepTooSmall: return "step size below hmin";
+    case Termination::StartFailed: return "start point did not converge";
+    case Termination::Stopped: return "stopped by the caller";
+    case Termination::Error: return "error";
+  }
+  return "?";
+}
+
+namespace {
+
+bool allFinite(const Eigen::VectorXd& v) { return v.allFinite(); }
+
+// The augmented matrix [J; c^T] is factored with partial pivoting; a reciprocal condition
+// estimate this small means the corrector cannot be trusted (a bifurcation or a bad row).
+constexpr double kSingularRcond = 1e-14;
+
+}  // namespace
+
+bool tangentVector(const Eigen::MatrixXd& jac, const Eigen::VectorXd& c, Eigen::VectorXd& t) {
+  const Eigen::Index n1 = jac.cols();
+  Eigen::MatrixXd a(n1, n1);
+  a.topRows(n1 - 1) = jac;
+  a.row(n1 - 1) = c.transpose();
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
+  if (!(lu.rcond() > kSingularRcond)) return false;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n1);
+  rhs(n1 - 1) = 1.0;
+  t = lu.solve(rhs);
+  const double nrm = t.norm();
+  if (!(nrm > 0) || !std::isfinite(nrm)) return false;
+  t /= nrm;
+  return true;
+}
+
+bool correctOnHyperplane(ContinuationProblem& problem, Eigen::VectorXd& x, const Eigen::VectorXd& c,
+                         double d, const ContinuationOptions& opt, int* iterations, int* jacobians) {
+  const Eigen::Index n1 = x.size();
+  Eigen::VectorXd f, r(n1), dx;
+  Eigen::MatrixXd jac, a(n1, n1);
+  double prevNormF = 0.0, prevStep = 0.0, lastStep = 1e300;
+  for (int it = 0; it <= opt.maxNewton; ++it) {
+    problem.residual(x, f);
+    if (!allFinite(f)) return false;
+    const double normF = f.norm();
+    if (it > 0 && normF <= opt.ferr && lastStep <= opt.abserr + opt.relerr * x.norm()) return true;
+    if (it == opt.maxNewton) return false;
+    // Growth of the residual after the first correction means Newton is not converging.
+    if (it > 1 && normF > 2.0 * prevNormF && normF > opt.ferr) return false;
+    problem.jacobian(x, jac);
+    if (jacobians) ++*jacobians;
+    a.topRows(n1 - 1) = jac;
+    a.row(n1 - 1) = c.transpose();
+    r.head(n1 - 1) = f;
+    r(n1 - 1) = c.dot(x) - d;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
+    if (!(lu.rcond() > kSingularRcond)) return false;
+    dx = lu.solve(-r);
+    if (!allFinite(dx)) return false;
+    const double step = dx.norm();
+    if (it > 1 && step > 2.0 * prevStep && step > opt.abserr + opt.relerr * x.norm()) return false;
+    x += dx;
+    if (iterations) ++*iterations;
+    prevNormF = normF;
+    prevStep = step;
+    lastStep = step;
+  }
+  return false;
+}
+
+namespace {
+
+struct Event {
+  PointKind kind;
+  int index;
+  double value;
+  double fraction;  // estimated position along the secant, 0..1
+};
+
+class Tracer {
+ public:
+  Tracer(ContinuationProblem& p, const ContinuationOptions& o, const PointCallback& cb)
+      : problem_(p), opt_(o), callback_(cb) {}
+
+  ContinuationResult run(const Eigen::VectorXd& x0);
+
+ private:
+  bool emit(ContinuationPoint pt) {
+    res_.points.push_back(pt);
+    return !callback_ || callback_(res_.points.back());
+  }
+  bool tangentAt(const Eigen::VectorXd& x, const Eigen::VectorXd& c, Eigen::VectorXd& t) {
+    problem_.jacobian(x, jac_);
+    ++res_.jacobianEvaluations;
+    return tangentVector(jac_, c, t);
+  }
+  int chooseParameter(const Eigen::VectorXd& t, const Eigen::VectorXd& tprev, int prevIpc) const;
+  bool correctComponent(Eigen::VectorXd& x, int k, double v);
+  bool locateLimit(const Eigen::VectorXd& xa, const Eigen::VectorXd& xb, int k, Eigen::VectorXd& xl,
+                   Eigen::VectorXd& tl);
+
+  ContinuationProblem& problem_;
+  const ContinuationOptions& opt_;
+  const PointCallback& callback_;
+  ContinuationResult res_;
+  Eigen::MatrixXd jac_;
+
+ public:
+  ContinuationResult& partial() { return res_; }
+};
+
+int Tracer::chooseParameter(const Eigen::VectorXd& t, const Eigen::VectorXd& tprev, int prevIpc) const {
+  Eigen::Index big = 0;
+  t.cwiseAbs().maxCoeff(&big);
+  if (prevIpc < 0 || big != prevIpc || t.size() < 2) return static_cast<int>(big);
+  // The largest component is the same as before: if it is shrinking with unchanged sign,
+  // a limit point in it is near; prefer the runner-up when it is not negligible.
+  const double cur = t(big), prev = tprev(big);
+  if (cur * prev > 0 && std::abs(cur) < std::abs(prev)) {
+    Eigen::VectorXd a = t.cwiseAbs();
+    a(big) = -1.0;
+    Eigen::Index second = 0;
+    a.maxCoeff(&second);
+    if (a(second) >= 0.1 * std::abs(cur)) return static_cast<int>(second);
+  }
+  return static_cast<int>(big);
+}
+
+bool Tracer::correctComponent(Eigen::VectorXd& x, int k, double v) {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(x.size());
+  c(k) = 1.0;
+  x(k) = v;
+  return correctOnHyperplane(problem_, x, c, v, opt_, &res_.newtonIterations, &res_.jacobianEvaluations);
+}
+
+// g(sigma) = t_k at the curve point on the hyperplane u.(x - xa) = sigma, u the unit secant;
+// the Illinois variant of regula falsi keeps a bracket and converges superlinearly.
+bool Tracer::locateLimit(const Eigen::VectorXd& xa, const Eigen::VectorXd& xb, int k, Eigen::VectorXd& xl,
+                         Eigen::VectorXd& tl) {
+  const Eigen::VectorXd sec = xb - xa;
+  const double len = sec.norm();
+  if (!(len > 0)) return false;
+  const Eigen::VectorXd u = sec / len;
+  auto g = [&](double s, Eigen::VectorXd& y, Eigen::VectorXd& ty) -> bool {
+    y = xa + s * u;
+    if (!correctOnHyperplane(problem_, y, u, u.dot(xa) + s, opt_, &res_.newtonIterations,
+                             &res_.jacobianEvaluations))
+      return false;
+    return tangentAt(y, u, ty);
+  };
+  Eigen::VectorXd ya, yb, ta, tb, y, ty;
+  if (!g(0.0, ya, ta) || !g(len, yb, tb)) return false;
+  // Bracket [a, b] (unordered) with g(a) g(b) < 0; the newest iterate is always b.
+  double a = 0.0, b = len, ga = ta(k), gb = tb(k);
+  if (ga * gb > 0) return false;
+  const double tol = opt_.abserr + opt_.relerr * xa.norm();
+  xl = std::abs(ga) < std::abs(gb) ? ya : yb;
+  tl = std::abs(ga) < std::abs(gb) ? ta : tb;
+  for (int it = 0; it < 100 && std::abs(b - a) > tol; ++it) {
+    double s = (a * gb - b * ga) / (gb - ga);
+    if (!(s > std::min(a, b) && s < std::max(a, b))) s = 0.5 * (a + b);
+    if (!g(s, y, ty)) return false;
+    const double gs = ty(k);
+    xl = y;
+    tl = ty;
+    if (gs == 0.0) break;
+    if (gs * gb < 0) {
+      a = b;
+      ga = gb;
+    } else {
+      ga *= 0.5;  // Illinois: the end kept twice in a row has its value halved
+    }
+    b = s;
+    gb = gs;
+  }
+  return true;
+}
+
+ContinuationResult Tracer::run(const Eigen::VectorXd& x0) {
+  const int n1 = problem_.dimension();
+  if (x0.size() != n1 || opt_.directionIndex < 0 || opt_.directionIndex >= n1) {
+    res_.reason = Termination::StartFailed;
+    res_.message = "start vector has the wrong size or direction index is out of range";
+    return res_;
+  }
+  double hmax = opt_.hmax;
+  if (opt_.minstep > 0 && opt_.minstepLength > 0) hmax = std::min(hmax, opt_.minstepLength / opt_.minstep);
+  const double hmin = std::min(opt_.hmin, hmax);
+
+  Eigen::VectorXd x = x0, t, tprev, xc, tc;
+  Eigen::VectorXd cdir = Eigen::VectorXd::Zero(n1);
+  cdir(opt_.directionIndex) = 1.0;
+  if (!correctOnHyperplane(problem_, x, cdir, x0(opt_.directionIndex), opt_, &res_.newtonIterations,
+                           &res_.jacobianEvaluations) ||
+      !tangentAt(x, cdir, t)) {
+    res_.reason = Termination::StartFailed;
+    res_.message = "the corrector did not converge at the start point";
+    return res_;
+  }
+  if ((opt_.directionSign >= 0) != (t(opt_.directionIndex) >= 0)) t = -t;
+  for (const auto& b : opt_.bounds) {
+    if (b.index >= 0 && b.index < n1 && (x(b.index) < b.lower || x(b.index) > b.upper)) {
+      res_.reason = Termination::Bound;
+      res_.boundIndex = b.index;
+      res_.message = "the start point lies outside the bounds";
+      return res_;
+    }
+  }
+  ContinuationPoint start{x, t, PointKind::Start, -1, 0.0, 0};
+  if (!emit(start)) {
+    res_.reason = Termination::Stopped;
+    return res_;
+  }
+
+  double h = std::clamp(opt_.hinit, hmin, hmax);
+  int ipc = -1;
+  tprev = t;
+  while (res_.steps < opt_.maxstep) {
+    ipc = chooseParameter(t, tprev, ipc);
+    bool ok = false;
+    int newtonIts = 0;
+    while (!ok) {
+      const Eigen::VectorXd xp = x + h * t;
+      xc = xp;
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n1);
+      c(ipc) = 1.0;
+      newtonIts = 0;
+      ok = correctOnHyperplane(problem_, xc, c, xp(ipc), opt_, &newtonIts, &res_.jacobianEvaluations);
+      res_.newtonIterations += newtonIts;
+      if (ok) ok = (xc - xp).norm() <= opt_.maxCorrection * h;
+      if (ok) ok = tangentAt(xc, c, tc);
+      if (ok) {
+        if (tc.dot(xc - x) < 0) tc = -tc;
+        ok = std::acos(std::clamp(tc.dot(t), -1.0, 1.0)) <= opt_.maxTurn;
+      }
+      if (!ok) {
+        ++res_.rejectedSteps;
+        if (h <= hmin * (1 + 1e-12)) {
+          res_.reason = Termination::StepTooSmall;
+          res_.message = "the corrector failed with the smallest step";
+          return res_;
+        }
+        h = std::max(h / opt_.hfact, hmin);
+      }
+    }
+    ++res_.steps;
+
+    // Events between x and xc, in order along the secant.
+    std::vector<Event> events;
+    for (const auto& tg : opt_.targets) {
+      const double a = x(tg.index) - tg.value, b = xc(tg.index) - tg.value;
+      if (a != 0.0 && a * b <= 0.0)
+        events.push_back({PointKind::Target, tg.index, tg.value, a / (a - b)});
+    }
+    for (int k : opt_.limitIndices) {
+      if (k >= 0 && k < n1 && t(k) * tc(k) < 0.0)
+        events.push_back({PointKind::LimitPoint, k, 0.0, t(k) / (t(k) - tc(k))});
+    }
+    for (const auto& b : opt_.bounds) {
+      const double v = xc(b.index);
+      if (v < b.lower || v > b.upper) {
+        const double edge = v < b.lower ? b.lower : b.upper;
+        const double a = x(b.index) - edge, bb = v - edge;
+        events.push_back({PointKind::Bound, b.index, edge, a == bb ? 1.0 : a / (a - bb)});
+      }
+    }
+    std::stable_sort(events.begin(), events.end(),
+                     [](const Event& a, const Event& b) { return a.fraction < b.fraction; });
+    bool ended = false;
+    for (const auto& e : events) {
+      ContinuationPoint pt;
+      pt.kind = e.kind;
+      pt.index = e.index;
+      pt.value = e.value;
+      pt.step = res_.steps;
+      bool located = false;
+      if (e.kind == PointKind::LimitPoint) {
+        located = locateLimit(x, xc, e.index, pt.x, pt.tangent);
+        if (located && pt.tangent.dot(xc - x) < 0) pt.tangent = -pt.tangent;
+      } else {
+        pt.x = x + e.fraction * (xc - x);
+        located = correctComponent(pt.x, e.index, e.value);
+        if (located) {
+          Eigen::VectorXd c = Eigen::VectorXd::Zero(n1);
+          c(ipc) = 1.0;
+          located = tangentAt(pt.x, c, pt.tangent);
+          if (located && pt.tangent.dot(xc - x) < 0) pt.tangent = -pt.tangent;
+        }
+      }
+      if (!located) {
+        if (e.kind == PointKind::Bound) {  // fall back to the last curve point inside
+          res_.reason = Termination::Bound;
+          res_.boundIndex = e.index;
+          res_.message = "bound reached (the boundary point did not converge)";
+          return res_;
+        }
+        continue;
+      }
+      if (!emit(pt)) {
+        res_.reason = Termination::Stopped;
+        return res_;
+      }
+      if (e.kind == PointKind::Bound) {
+        res_.reason = Termination::Bound;
+        res_.boundIndex = e.index;
+        ended = true;
+        break;
+      }
+    }
+    if (ended) return res_;
+    if (!emit(ContinuationPoint{xc, tc, PointKind::Regular, -1, 0.0, res_.steps})) {
+      res_.reason = Termination::Stopped;
+      return res_;
+    }
+
+    // Curvature step control.
+    const double hs = (xc - x).norm();
+    const double alpha = std::acos(std::clamp(tc.dot(t), -1.0, 1.0));
+    const double kappa = hs > 0 ? 2.0 * std::abs(std::sin(0.5 * alpha)) / hs : 0.0;
+    double hnew = kappa > 0 ? std::sqrt(2.0 * opt_.eta / kappa) : opt_.hfact * h;
+    if (newtonIts > opt_.maxNewton / 2) hnew = std::min(hnew, h);
+    hnew = std::clamp(hnew, h / opt_.hfact, h * opt_.hfact);
+    h = std::clamp(hnew, hmin, hmax);
+    tprev = t;
+    x = xc;
+    t = tc;
+  }
+  res_.reason = Termination::MaxSteps;
+  return res_;
+}
+
+}  // namespace
+
+ContinuationResult trace(ContinuationProblem& problem, const Eigen::VectorXd& x0,
+                         const ContinuationOptions& options, const PointCallback& callback) {
+  Tracer tr(problem, options, callback);
+  try {
+    return tr.run(x0);
+  } catch (const std::exception& e) {
+    ContinuationResult r = std::move(tr.partial());
+    r.reason = Termination::Error;
+    r.message = e.what();
+    return r;
+  }
+}
+
+}  // namespace flaps::solvers

@@ -1,0 +1,115 @@
+// The flutter equation 7.8 and the p-k dynamic matrix; see flutter.h for the mathematics.
+#include "flaps/solvers/flutter.h"
+
+#include <stdexcept>
+
+namespace flaps::solvers {
+
+FlutterSystem::FlutterSystem(DynamicMatrix& dm, Eigen::Vector3d scales, int k, double rowScale)
+    : dm_(dm), n_(dm.order()), scales_(scales), k_(k), rowScale_(rowScale) {
+  if (k_ < 0 || k_ >= n_) throw std::invalid_argument("FlutterSystem: phase index out of range");
+}
+
+Eigen::VectorXd FlutterSystem::pack(const Eigen::VectorXcd& q, const Eigen::Vector3d& a) const {
+  Eigen::VectorXd x(2 * n_ + 3);
+  x.head(n_) = q.real();
+  x.segment(n_, n_) = q.imag();
+  x.tail(3) = a.cwiseQuotient(scales_);
+  return x;
+}
+
+Eigen::VectorXcd FlutterSystem::gc(const Eigen::VectorXd& x) const {
+  Eigen::VectorXcd q(n_);
+  q.real() = x.head(n_);
+  q.imag() = x.segment(n_, n_);
+  return q;
+}
+
+Eigen::Vector3d FlutterSystem::actives(const Eigen::VectorXd& x) const {
+  return x.tail(3).cwiseProduct(scales_);
+}
+
+void FlutterSystem::evaluateAt(const Eigen::VectorXd& x) {
+  const Eigen::Vector3d a = actives(x);
+  Eigen::VectorXd av = a;
+  dm_.evaluate(av, D_, dD_);
+}
+
+void FlutterSystem::residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
+  evaluateAt(x);
+  const Eigen::VectorXcd q = gc(x);
+  const Eigen::VectorXcd r = D_ * q;
+  f.resize(2 * n_ + 2);
+  f.head(n_) = rowScale_ * r.real();
+  f.segment(n_, n_) = rowScale_ * r.imag();
+  f(2 * n_) = q.squaredNorm() - 1.0;
+  f(2 * n_ + 1) = q(k_).imag();
+}
+
+void FlutterSystem::jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& jac) {
+  evaluateAt(x);
+  const Eigen::VectorXcd q = gc(x);
+  const int n = n_;
+  jac.setZero(2 * n + 2, 2 * n + 3);
+  const Eigen::MatrixXd Dr = rowScale_ * D_.real(), Di = rowScale_ * D_.imag();
+  jac.block(0, 0, n, n) = Dr;
+  jac.block(0, n, n, n) = -Di;
+  jac.block(n, 0, n, n) = Di;
+  jac.block(n, n, n, n) = Dr;
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::VectorXcd col = (rowScale_ * scales_(j)) * (dD_[j] * q);
+    jac.block(0, 2 * n + j, n, 1) = col.real();
+    jac.block(n, 2 * n + j, n, 1) = col.imag();
+  }
+  jac.block(2 * n, 0, 1, n) = 2.0 * x.head(n).transpose();
+  jac.block(2 * n, n, 1, n) = 2.0 * x.segment(n, n).transpose();
+  jac(2 * n + 1, n + k_) = 1.0;
+}
+
+PkFlutterMatrix::PkFlutterMatrix(Eigen::MatrixXcd M, Eigen::MatrixXcd C, Eigen::MatrixXcd K,
+                                 AeroFunction aero, double rho, double sdamp)
+    : M_(std::move(M)), C_(std::move(C)), K_(std::move(K)), aero_(std::move(aero)), rho_(rho),
+      sdamp_(sdamp) {
+  const auto n = M_.rows();
+  if (M_.cols() != n || K_.rows() != n || K_.cols() != n) throw std::invalid_argument("PkFlutterMatrix: sizes");
+  if (C_.size() == 0) C_ = Eigen::MatrixXcd::Zero(n, n);
+  if (C_.rows() != n || C_.cols() != n) throw std::invalid_argument("PkFlutterMatrix: damping size");
+}
+
+std::unique_ptr<DynamicMatrix> PkFlutterMatrix::clone() const {
+  return std::make_unique<PkFlutterMatrix>(M_, C_, K_, aero_, rho_, sdamp_);
+}
+
+void PkFlutterMatrix::evaluate(const Eigen::VectorXd& a, Eigen::MatrixXcd& D, std::vector<Eigen::MatrixXcd>& dD) {
+  using cd = std::complex<double>;
+  const double V = a(0), w = a(1), g = a(2);
+  const cd s(0.5 * g * w, w);
+  const cd p = s / V;
+  const double q = 0.5 * rho_ * V * V;
+  aero_(p, Q_, Qr_, Qi_);
+  const Eigen::MatrixXcd Kd = cd(1.0, sdamp_) * K_;
+  D = (s * s) * M_ + s * C_ + Kd - q * Q_;
+  // ds/da, dp/da, dq/da for a = (vtas, freq, growth).
+  const cd ds[3] = {cd(0.0, 0.0), cd(0.5 * g, 1.0), cd(0.5 * w, 0.0)};
+  const cd dp[3] = {-s / (V * V), ds[1] / V, ds[2] / V};
+  const double dq[3] = {rho_ * V, 0.0, 0.0};
+  const Eigen::MatrixXcd ds_coef = 2.0 * s * M_ + C_;
+  dD.resize(3);
+  for (int j = 0; j < 3; ++j) {
+    dD[j] = ds[j] * ds_coef - dq[j] * Q_ - q * (dp[j].real() * Qr_ + dp[j].imag() * Qi_);
+  }
+}
+
+void PkFlutterMatrix::characteristic(double V, std::complex<double> s, Eigen::MatrixXcd& D,
+                                     Eigen::MatrixXcd& dDdsigma, Eigen::MatrixXcd& dDdomega) {
+  using cd = std::complex<double>;
+  const cd p = s / V;
+  const double q = 0.5 * rho_ * V * V;
+  aero_(p, Q_, Qr_, Qi_);
+  D = (s * s) * M_ + s * C_ + cd(1.0, sdamp_) * K_ - q * Q_;
+  const Eigen::MatrixXcd ds_coef = 2.0 * s * M_ + C_;
+  dDdsigma = ds_coef - (q / V) * Qr_;
+  dDdomega = cd(0.0, 1.0) * ds_coef - (q / V) * Qi_;
+}
+
+}  // namespace flaps::solvers
