@@ -35,8 +35,11 @@ class Object {
   virtual void write(xdr::Writer& out) const = 0;
   // One-line description for catalogs: "10 by 10 real", "14 by 1 Node".
   virtual std::string describe() const = 0;
-  // Human-readable print (print command). Numeric kinds may decide they are
-  // too wide and return false, so print can write Matrix Market instead.
+  // Human-readable print (print command): the body lines only, one element or
+  // item per line or one matrix row per line; the print command writes the
+  // "<id> <describe()> {" line before and "}" after (10.16.4). Numeric kinds
+  // return false WITHOUT writing anything when a row does not fit
+  // settings.pageWidth, so print can write Matrix Market instead.
   virtual bool print(std::ostream& out, const PrintSettings& settings) const = 0;
 };
 
@@ -57,6 +60,17 @@ class Matrix : public Object {
   Matrix() = default;
   explicit Matrix(Eigen::MatrixXd re) : real_(std::move(re)), complex_(false) {}
   explicit Matrix(Eigen::MatrixXcd cx) : cplx_(std::move(cx)), complex_(true) {}
+  // Any Eigen expression (Matrix(A * B), Matrix(MatrixXd::Identity(n, n))):
+  // without this, an expression converts equally well to both types above.
+  template <class Derived>
+  explicit Matrix(const Eigen::MatrixBase<Derived>& m) {
+    if constexpr (Eigen::NumTraits<typename Derived::Scalar>::IsComplex) {
+      cplx_ = m.template cast<std::complex<double>>();
+      complex_ = true;
+    } else {
+      real_ = m.template cast<double>();
+    }
+  }
 
   bool isComplex() const { return complex_; }
   Eigen::Index rows() const { return complex_ ? cplx_.rows() : real_.rows(); }
@@ -128,6 +142,9 @@ struct Node {
   int64_t number = 0;
   double x = 0, y = 0, z = 0;
   int64_t coordSystem = 0;  // 0 = basic
+  // Internal node number (the order of the solver's numbering, printed as
+  // "number/internal" in 10.16.4); 0 means "not set" and prints as index+1.
+  int64_t internal = 0;
 };
 
 class Nodes : public Object {
@@ -135,6 +152,8 @@ class Nodes : public Object {
   std::vector<Node> nodes;
   // Index (0-based) of the node with external number `number`, or -1.
   int64_t indexOf(int64_t number) const;
+  // The internal number of node `index` (its `internal` field, or index+1 when unset).
+  int64_t internalNumber(size_t index) const;
 
   std::string kind() const override { return "nodes"; }
   std::unique_ptr<Object> clone() const override { return std::make_unique<Nodes>(*this); }
@@ -157,6 +176,9 @@ class Freedoms : public Object {
  public:
   std::vector<Freedom> freedoms;
   int64_t indexOf(const Freedom& f) const;  // 0-based, -1 if absent
+  // The 10.16.4 layout "1) 2/tz internal node 3" needs the nodes of the same
+  // set; print() without them omits the "internal node" part.
+  void printWithNodes(std::ostream& out, const Nodes* nodes) const;
 
   std::string kind() const override { return "freedoms"; }
   std::unique_ptr<Object> clone() const override { return std::make_unique<Freedoms>(*this); }
