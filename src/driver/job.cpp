@@ -1,0 +1,185 @@
+#include "driver/job.h"
+
+#include <dirent.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "flaps/commands/command.h"
+
+#if __has_include("flaps/parameters/table.h")
+#include "flaps/parameters/table.h"
+#define FLAPS_HAVE_PARAMETER_TABLE 1
+#endif
+
+namespace flaps::driver {
+
+namespace {
+
+// The directory to remove, kept in a fixed buffer so the signal handler can use it.
+char gTmpDir[4096] = {0};
+
+// Data blocks are plain files in a flat directory, so unlink + rmdir suffices
+// (and these calls are safe enough in a signal handler).
+void removeTmpDir() {
+  if (!gTmpDir[0]) return;
+  if (DIR* d = opendir(gTmpDir)) {
+    char path[8192];
+    while (dirent* e = readdir(d)) {
+      if (std::strcmp(e->d_name, ".") == 0 || std::strcmp(e->d_name, "..") == 0) continue;
+      std::snprintf(path, sizeof path, "%s/%s", gTmpDir, e->d_name);
+      if (unlink(path) != 0) {
+        // A command may have made a subdirectory: fall back to a full removal
+        // (outside signal handlers this is fine).
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+      }
+    }
+    closedir(d);
+  }
+  rmdir(gTmpDir);
+  gTmpDir[0] = 0;
+}
+
+extern "C" void onSignal(int sig) {
+  removeTmpDir();
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+void atExit() { removeTmpDir(); }
+
+int runShell(const std::string& line) {
+  std::cout.flush();
+  std::cerr.flush();
+  int rc = std::system(line.c_str());
+  if (rc == -1) return 127;
+  if (WIFEXITED(rc)) return WEXITSTATUS(rc);
+  return 128;
+}
+
+}  // namespace
+
+Job::Job(bool interactive) {
+  if (!std::getenv("AXROOT")) setenv("AXROOT", FLAPS_SOURCE_ROOT, 1);
+  if (!std::getenv("AXNSIG")) setenv("AXNSIG", "6", 1);
+
+  std::error_code ec;
+  std::filesystem::path dir = std::filesystem::current_path(ec) / ("AxTmp" + std::to_string(getpid()));
+  if (ec) throw Error("cannot determine the working directory: " + ec.message());
+  if (mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+    throw Error("cannot create the job directory " + dir.string() + ": " + std::strerror(errno));
+  std::snprintf(gTmpDir, sizeof gTmpDir, "%s", dir.c_str());
+  setenv("axtmp", dir.c_str(), 1);
+  static bool registered = false;
+  if (!registered) {
+    std::atexit(atExit);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) signal(sig, onSignal);
+    registered = true;
+  }
+
+  ctx_ = std::make_unique<commands::Context>();
+  ctx_->tmpDir = dir.string();
+  ctx_->interactive = interactive;
+  ctx_->stderrIsTerminal = isatty(2) != 0;
+  if (const char* pw = std::getenv("PAGEWIDTH")) {
+    int w = std::atoi(pw);
+    if (w >= 20) ctx_->output.pageWidth = w;
+  }
+#ifdef FLAPS_HAVE_PARAMETER_TABLE
+  try {
+    ctx_->parameters = std::make_shared<parameters::ParameterTable>();
+  } catch (const std::exception& e) {
+    // Commands that need parameters report their absence; the rest still run.
+    std::cerr << "apex: warning: the parameter table could not be created: " << e.what() << '\n';
+  }
+#endif
+
+  commands::Context* ctx = ctx_.get();
+  lang::Interpreter::Hooks hooks;
+  hooks.runCommand = [ctx](const lang::CommandCall& call) {
+    commands::Command* cmd = commands::Registry::instance().find(call.name);
+    if (!cmd) {
+      std::string msg = "unknown command '" + call.name + "'";
+      std::string near = nearestName(call.name, commands::Registry::instance().names());
+      if (!near.empty()) msg += "; did you mean '" + near + "'?";
+      throw Error(msg, call.loc);
+    }
+    commands::runWithBanner(*cmd, call, *ctx);
+  };
+  hooks.commandNames = [] { return commands::Registry::instance().names(); };
+  hooks.shell = runShell;
+  hooks.out = &std::cout;
+  hooks.err = &std::cerr;
+  hooks.host = ctx;
+  interp_ = std::make_unique<lang::Interpreter>(hooks);
+}
+
+Job::~Job() { removeTmpDir(); }
+
+void Job::writeDataBlocks(const lang::Deck& deck) {
+  for (const auto& b : deck.blocks) {
+    std::filesystem::path p = std::filesystem::path(ctx_->tmpDir) / b.name;
+    std::ofstream f(p, std::ios::binary | std::ios::trunc);
+    f << b.content;
+    if (!f) throw Error("cannot write data block \"" + b.name + "\" to " + p.string(), b.loc);
+  }
+}
+
+static bool debugWanted() {
+  const char* d = std::getenv("FLAPS_DEBUG");
+  return d && std::strcmp(d, "0") != 0 && d[0];
+}
+
+int Job::run(const lang::Deck& deck) {
+  exited_ = false;
+  try {
+    writeDataBlocks(deck);
+    interp_->checkCommands(deck);
+    interp_->run(deck);
+    ctx_->out->flush();
+    return 0;
+  } catch (const lang::ExitRequest& e) {
+    exited_ = true;
+    ctx_->out->flush();
+    return e.code;
+  } catch (const Error& e) {
+    ctx_->out->flush();
+    *ctx_->err << e.formatted() << std::endl;
+    return 1;
+  } catch (const std::exception& e) {
+    ctx_->out->flush();
+    *ctx_->err << "apex: internal error: " << e.what() << std::endl;
+    if (debugWanted()) *ctx_->err << "(FLAPS_DEBUG: exception type " << typeid(e).name() << ")\n";
+    return 2;
+  }
+}
+
+int runDeckText(const std::string& text, const std::string& name) {
+  lang::Deck deck;
+  try {
+    deck = lang::parseDeck(text, name);
+  } catch (const Error& e) {
+    std::cerr << e.formatted() << std::endl;
+    return 1;
+  }
+  try {
+    Job job(false);
+    int rc = job.run(deck);
+    std::cout.flush();
+    return rc;
+  } catch (const Error& e) {
+    std::cerr << e.formatted() << std::endl;
+    return 1;
+  }
+}
+
+}  // namespace flaps::driver
