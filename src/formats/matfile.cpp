@@ -1,0 +1,254 @@
+// MAT-file reader and writer over libmatio; see matfile.h.
+#include "flaps/formats/matfile.h"
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <set>
+
+#include <matio.h>
+
+#include "util.h"
+
+namespace flaps::formats {
+namespace {
+
+// libmatio reports problems through a logger; errors surface here as flaps::Error instead.
+void quietLog(int, char*) {}
+void initMatio() {
+  static bool done = [] { Mat_LogInitFunc("flaps", quietLog); return true; }();
+  (void)done;
+}
+
+struct MatCloser { void operator()(mat_t* m) const { if (m) Mat_Close(m); } };
+struct VarFree { void operator()(matvar_t* v) const { if (v) Mat_VarFree(v); } };
+
+template <class T>
+double at(const void* p, size_t k) { return double(static_cast<const T*>(p)[k]); }
+
+double element(const void* p, matio_types t, size_t k, bool& ok) {
+  switch (t) {
+    case MAT_T_DOUBLE: return at<double>(p, k);
+    case MAT_T_SINGLE: return at<float>(p, k);
+    case MAT_T_INT8: return at<int8_t>(p, k);
+    case MAT_T_UINT8: return at<uint8_t>(p, k);
+    case MAT_T_INT16: return at<int16_t>(p, k);
+    case MAT_T_UINT16: return at<uint16_t>(p, k);
+    case MAT_T_INT32: return at<int32_t>(p, k);
+    case MAT_T_UINT32: return at<uint32_t>(p, k);
+    case MAT_T_INT64: return at<int64_t>(p, k);
+    case MAT_T_UINT64: return at<uint64_t>(p, k);
+    default: ok = false; return 0.0;
+  }
+}
+
+bool numericClass(matio_classes c) {
+  switch (c) {
+    case MAT_C_DOUBLE: case MAT_C_SINGLE: case MAT_C_INT8: case MAT_C_UINT8: case MAT_C_INT16:
+    case MAT_C_UINT16: case MAT_C_INT32: case MAT_C_UINT32: case MAT_C_INT64: case MAT_C_UINT64:
+      return true;
+    default: return false;
+  }
+}
+
+// libmatio reads a truncated v5 variable without complaint; walk the top-level element tags
+// first so that a short file is an error naming the variable.
+void checkV5Frame(const std::string& path, const std::string& b) {
+  if (b.size() < 128 || b.substr(0, 10) == "MATLAB 7.3") return;
+  if (b.size() >= 520 && b.substr(512, 8) == "\x89HDF\r\n\x1a\n") return;
+  const std::string ind = b.substr(126, 2);
+  if (ind != "IM" && ind != "MI") return;
+  const bool big = ind == "MI";
+  auto u32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) {
+      const uint32_t byte = static_cast<unsigned char>(b[at + size_t(k)]);
+      v |= big ? byte << (8 * (3 - k)) : byte << (8 * k);
+    }
+    return v;
+  };
+  size_t off = 128;
+  int index = 0;
+  while (off < b.size()) {
+    ++index;
+    const std::string rec = "variable " + std::to_string(index) + " (byte " + std::to_string(off) + ")";
+    if (b.size() - off < 8) throw Error(path + ": " + rec + ": truncated element tag", SourceLoc{path, 0, 0, {}, rec});
+    const uint32_t type = u32(off), n = u32(off + 4);
+    uint64_t next = uint64_t(off) + 8 + n;
+    if (type == 14) next = (next + 7) / 8 * 8;  // miMATRIX is padded to 8 bytes
+    if (next > b.size())
+      throw Error(path + ": " + rec + ": the element needs " + std::to_string(n) + " bytes but the file ends after " +
+                  std::to_string(b.size() - off - 8), SourceLoc{path, 0, 0, {}, rec});
+    off = size_t(next);
+  }
+}
+
+}  // namespace
+
+bool looksLikeMatFile(std::string_view b) {
+  if (b.size() >= 10 && b.substr(0, 10) == "MATLAB 5.0") return true;
+  if (b.size() >= 10 && b.substr(0, 10) == "MATLAB 7.3") return true;
+  if (b.size() >= 520 && b.substr(512, 8) == "\x89HDF\r\n\x1a\n") return true;
+  // v5 with an arbitrary text header: version 0x0100 and "IM"/"MI" at bytes 124-127
+  if (b.size() >= 128 && (b.substr(126, 2) == "IM" || b.substr(126, 2) == "MI") &&
+      (b[124] == 0x01 || b[125] == 0x01))
+    return true;
+  return false;
+}
+
+std::vector<NamedMatrix> readMatFile(const std::string& path, const ReadLimits& limits) {
+  initMatio();
+  checkV5Frame(path, detail::readWholeFile(path));
+  std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (!mat) throw Error(path + ": not a readable MAT-file", SourceLoc{path, 0, 0, {}, "file header"});
+  std::vector<NamedMatrix> out;
+  int index = 0;
+  while (true) {
+    std::unique_ptr<matvar_t, VarFree> info(Mat_VarReadNextInfo(mat.get()));
+    if (!info) break;
+    ++index;
+    const std::string rec = "variable " + std::to_string(index) + (info->name ? std::string(" '") + info->name + "'" : std::string());
+    auto fail = [&](const std::string& what) -> void {
+      SourceLoc loc{path, 0, 0, {}, rec};
+      throw Error(path + ": " + rec + ": " + what, loc);
+    };
+    if (!info->name || info->rank != 2 || !info->dims) continue;
+    const bool sparse = info->class_type == MAT_C_SPARSE;
+    if (!sparse && !numericClass(info->class_type)) continue;
+    const int64_t rows = int64_t(info->dims[0]), cols = int64_t(info->dims[1]);
+    if (rows < 0 || cols < 0 || rows > limits.maxDimension || cols > limits.maxDimension)
+      fail("dimensions out of range");
+    std::unique_ptr<matvar_t, VarFree> v(Mat_VarRead(mat.get(), info->name));
+    if (!v) fail("cannot read the data");
+    const bool cplx = v->isComplex != 0;
+    NamedMatrix m;
+    m.name = v->name;
+    m.precision = v->class_type == MAT_C_SINGLE ? Precision::Single : Precision::Double;
+    bool ok = true;
+    if (sparse) {
+      auto* s = static_cast<mat_sparse_t*>(v->data);
+      if (!s) fail("sparse variable without data");
+      if (s->njc != uint32_t(cols + 1) && !(cols == 0)) fail("sparse column pointers do not match the size");
+      const size_t nz = cols > 0 ? s->jc[cols] : 0;
+      if (nz > s->nir || nz > s->ndata) fail("sparse index arrays are inconsistent");
+      detail::Assembler a(rows, cols, cplx, limits, path + ": " + rec);
+      for (int64_t j = 0; j < cols; ++j) {
+        if (s->jc[j] > s->jc[j + 1] || s->jc[j + 1] > nz) fail("sparse column pointers decrease");
+        for (uint32_t k = s->jc[j]; k < s->jc[j + 1]; ++k) {
+          std::complex<double> z;
+          if (cplx) {
+            auto* cs = static_cast<mat_complex_split_t*>(s->data);
+            z = {element(cs->Re, v->data_type, k, ok), element(cs->Im, v->data_type, k, ok)};
+          } else {
+            z = element(s->data, v->data_type, k, ok);
+          }
+          if (!ok) fail("unsupported sparse data type");
+          a.add(int64_t(s->ir[k]), j, z);
+        }
+      }
+      m.data = a.build(true);
+    } else {
+      if (rows * cols > limits.maxDenseEntries) fail("too large for a dense matrix");
+      if (rows * cols > 0 && !v->data) fail("variable without data");
+      if (cplx) {
+        ComplexDense d(rows, cols);
+        auto* cs = static_cast<mat_complex_split_t*>(v->data);
+        for (int64_t k = 0; k < rows * cols; ++k)
+          d.data()[k] = {element(cs->Re, v->data_type, size_t(k), ok), element(cs->Im, v->data_type, size_t(k), ok)};
+        m.data = std::move(d);
+      } else {
+        RealDense d(rows, cols);
+        for (int64_t k = 0; k < rows * cols; ++k) d.data()[k] = element(v->data, v->data_type, size_t(k), ok);
+        m.data = std::move(d);
+      }
+      if (!ok) fail("unsupported data type");
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+std::string matlabName(const std::string& name) {
+  std::string r;
+  for (char c : name) r += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  if (r.empty() || !std::isalpha(static_cast<unsigned char>(r[0]))) r = "m_" + r;
+  if (r.size() > 63) r.resize(63);
+  return r;
+}
+
+void writeMatFile(const std::string& path, const std::vector<NamedMatrix>& matrices,
+                  const MatWriteOptions& opt) {
+  initMatio();
+  const std::string tmp = path + ".tmp~";
+  std::remove(tmp.c_str());
+  const mat_ft ver = opt.version == MatWriteOptions::Version::V73 ? MAT_FT_MAT73 : MAT_FT_MAT5;
+  std::unique_ptr<mat_t, MatCloser> mat(Mat_CreateVer(tmp.c_str(), nullptr, ver));
+  if (!mat) throw Error("cannot create MAT-file '" + path + "'", SourceLoc{path, 0, 0, {}, {}});
+  const matio_compression comp = (opt.compress && ver == MAT_FT_MAT5) ? MAT_COMPRESSION_ZLIB : MAT_COMPRESSION_NONE;
+  std::set<std::string> used;
+  auto failW = [&](const std::string& what) {
+    mat.reset();
+    std::remove(tmp.c_str());
+    throw Error(path + ": " + what, SourceLoc{path, 0, 0, {}, {}});
+  };
+  for (const NamedMatrix& m : matrices) {
+    const std::string name = matlabName(m.name);
+    if (!used.insert(name).second) failW("two matrices would both be named '" + name + "'");
+    size_t dims[2] = {size_t(m.rows()), size_t(m.cols())};
+    matvar_t* v = nullptr;
+    std::vector<double> re, im;
+    std::vector<float> fre, fim;
+    std::vector<mat_uint32_t> ir, jc;
+    mat_complex_split_t split{};
+    mat_sparse_t sp{};
+    const bool cplx = m.isComplex();
+    if (m.isSparse()) {
+      if (m.rows() > int64_t(UINT32_MAX) || m.nonZeros() > int64_t(UINT32_MAX)) failW(m.name + " is too large for a MAT-file sparse matrix");
+      jc.assign(size_t(m.cols()) + 1, 0);
+      std::vector<std::vector<std::pair<uint32_t, std::complex<double>>>> byCol(size_t(m.cols()));
+      detail::forEachNonzero(m.data, [&](Eigen::Index i, Eigen::Index j, std::complex<double> z) { byCol[size_t(j)].push_back({uint32_t(i), z}); });
+      for (size_t j = 0; j < byCol.size(); ++j) {
+        for (auto& [i, z] : byCol[j]) { ir.push_back(i); re.push_back(z.real()); im.push_back(z.imag()); }
+        jc[j + 1] = mat_uint32_t(ir.size());
+      }
+      if (ir.empty()) { ir.push_back(0); re.push_back(0); im.push_back(0); }  // matio needs nzmax >= 1
+      sp.nzmax = mat_uint32_t(ir.size());
+      sp.ir = ir.data(); sp.nir = mat_uint32_t(ir.size());
+      sp.jc = jc.data(); sp.njc = mat_uint32_t(jc.size());
+      sp.ndata = jc.back();
+      if (cplx) { split.Re = re.data(); split.Im = im.data(); sp.data = &split; }
+      else sp.data = re.data();
+      v = Mat_VarCreate(name.c_str(), MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp,
+                        MAT_F_DONT_COPY_DATA | (cplx ? MAT_F_COMPLEX : 0));
+    } else {
+      ComplexDense d = m.toComplexDense();
+      const bool single = m.precision == Precision::Single;
+      for (Eigen::Index k = 0; k < d.size(); ++k) {
+        re.push_back(d.data()[k].real()); im.push_back(d.data()[k].imag());
+        fre.push_back(float(d.data()[k].real())); fim.push_back(float(d.data()[k].imag()));
+      }
+      void* data;
+      if (cplx) {
+        split.Re = single ? static_cast<void*>(fre.data()) : re.data();
+        split.Im = single ? static_cast<void*>(fim.data()) : im.data();
+        data = &split;
+      } else {
+        data = single ? static_cast<void*>(fre.data()) : re.data();
+      }
+      v = Mat_VarCreate(name.c_str(), single ? MAT_C_SINGLE : MAT_C_DOUBLE, single ? MAT_T_SINGLE : MAT_T_DOUBLE, 2,
+                        dims, data, MAT_F_DONT_COPY_DATA | (cplx ? MAT_F_COMPLEX : 0));
+    }
+    if (!v) failW("cannot create variable '" + name + "'");
+    const int rc = Mat_VarWrite(mat.get(), v, comp);
+    v->data = nullptr;  // the data belong to the vectors above, not to matio
+    Mat_VarFree(v);
+    if (rc != 0) failW("cannot write variable '" + name + "'");
+  }
+  mat.reset();
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw Error("cannot rename the temporary file to '" + path + "'", SourceLoc{path, 0, 0, {}, {}});
+  }
+}
+
+}  // namespace flaps::formats
