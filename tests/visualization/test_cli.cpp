@@ -1,0 +1,259 @@
+// Command-line viewers and their local readers.
+#include <gtest/gtest.h>
+
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+
+#include <sys/stat.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "flaps/formats/esa.h"
+#include "flaps/visualization/cli.h"
+#include "flaps/visualization/image.h"
+#include "flaps/visualization/plot.h"
+#include "flaps/visualization/readers.h"
+
+using namespace flaps::visualization;
+
+namespace {
+
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+
+void put(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+int run(int (*fn)(int, char**), std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return fn(static_cast<int>(argv.size()), argv.data());
+}
+
+// A square plate of 4 nodes (ids 1..4), a trace line around it, and a complex
+// mode with s = -1 + 62.8i rad/s: node 3 moves in z with phase.
+const char* kUniversal =
+    "    -1\n"
+    "    15\n"
+    "         1         0         0         0  0.00000E+00  0.00000E+00  0.00000E+00\n"
+    "         2         0         0         0  1.00000E+00  0.00000E+00  0.00000E+00\n"
+    "         3         0         0         0  1.00000E+00  1.00000E+00  0.00000E+00\n"
+    "         4         0         0         0  0.00000E+00  1.00000E+00  0.00000E+00\n"
+    "    -1\n"
+    "    -1\n"
+    "   164\n"
+    "         1  SI - mks (Newton)  2\n"
+    "  1.00000000000000000D+00  1.00000000000000000D+00  1.00000000000000000D+00\n"
+    "  2.73150000000000000D+02\n"
+    "    -1\n"
+    "    -1\n"
+    "    82\n"
+    "         1         5         8\n"
+    "plate outline\n"
+    "         1         2         3         4         1\n"
+    "    -1\n"
+    "    -1\n"
+    "    55\n"
+    "flutter mode 2\n"
+    "id line 2\n"
+    "id line 3\n"
+    "id line 4\n"
+    "id line 5\n"
+    "         1         3         2         8         5         3\n"
+    "         2         6         1         2\n"
+    " -1.00000E+00  6.28000E+01  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00\n"
+    "         1\n"
+    "  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00\n"
+    "         2\n"
+    "  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00  1.00000E-01  0.00000E+00\n"
+    "         3\n"
+    "  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00  2.00000E-01 -5.00000E-02\n"
+    "         4\n"
+    "  0.00000E+00  0.00000E+00  0.00000E+00  0.00000E+00  1.00000E-01 -5.00000E-02\n"
+    "    -1\n";
+
+}  // namespace
+
+TEST(Cli, ExpandList) {
+  EXPECT_EQ(expandList("(mode_3 to mode_12 by 2)"),
+            (std::vector<std::string>{"mode_3", "mode_5", "mode_7", "mode_9", "mode_11"}));
+  EXPECT_EQ(expandList("(x1 to x4)"), (std::vector<std::string>{"x1", "x2", "x3", "x4"}));
+  EXPECT_EQ(expandList("(growth, freq, log)"), (std::vector<std::string>{"growth", "freq", "log"}));
+  EXPECT_EQ(expandList("veas"), (std::vector<std::string>{"veas"}));
+  EXPECT_EQ(expandList("(m4 to m1 by -3)"), (std::vector<std::string>{"m4", "m1"}));
+  EXPECT_THROW(expandList("(a1 to b3)"), flaps::Error);
+  EXPECT_THROW(expandList("(a1 to a3 by 0)"), flaps::Error);
+  EXPECT_THROW(expandList("(a1 to a3"), flaps::Error);
+  EXPECT_THROW(expandList("(a3 to a1 by 1)"), flaps::Error);
+}
+
+TEST(Cli, MatrixMarketLocalReader) {
+  put(tmp("sym.mm"),
+      "%%MatrixMarket matrix coordinate real symmetric\n% mid: stif,set=1\n%\n3 3 3\n1 1 2.5\n3 1 -1\n2 2 4\n");
+  MatrixFile m = readMatrixMarketLocal(tmp("sym.mm"));
+  EXPECT_EQ(m.id, "stif,set=1");
+  ASSERT_EQ(m.values.rows(), 3);
+  EXPECT_EQ(m.values(0, 2).real(), -1);
+  EXPECT_EQ(m.values(2, 0).real(), -1);
+  EXPECT_EQ(m.values(1, 1).real(), 4);
+  put(tmp("herm.mm"), "%%MatrixMarket matrix coordinate complex hermitian\n2 2 2\n1 1 1 0\n2 1 3 4\n");
+  m = readMatrixMarketLocal(tmp("herm.mm"));
+  EXPECT_EQ(m.id, "herm");
+  EXPECT_TRUE(m.complex);
+  EXPECT_EQ(m.values(0, 1), std::complex<double>(3, -4));
+  EXPECT_EQ(m.values(1, 0), std::complex<double>(3, 4));
+  put(tmp("skew.mm"), "%%MatrixMarket matrix array real skew-symmetric\n3 3\n1\n2\n3\n");
+  m = readMatrixMarketLocal(tmp("skew.mm"));
+  // Strictly lower triangle by columns: (2,1) (3,1) (3,2).
+  EXPECT_EQ(m.values(1, 0).real(), 1);
+  EXPECT_EQ(m.values(0, 1).real(), -1);
+  EXPECT_EQ(m.values(2, 1).real(), 3);
+  EXPECT_EQ(m.values(1, 2).real(), -3);
+  put(tmp("bad.mm"), "%%MatrixMarket matrix coordinate real general\n2 2 2\n1 1 1\n3 1 2\n");
+  try {
+    readMatrixMarketLocal(tmp("bad.mm"));
+    ADD_FAILURE();
+  } catch (const flaps::Error& e) {
+    EXPECT_EQ(e.where().line, 4);
+  }
+  put(tmp("short.mm"), "%%MatrixMarket matrix coordinate real general\n2 2 3\n1 1 1\n");
+  EXPECT_THROW(readMatrixMarketLocal(tmp("short.mm")), flaps::Error);
+}
+
+TEST(Cli, MatrixMarketReferenceData) {
+  const std::string k = std::string(FLAPS_SHARED_DATA) + "/typsec/K.mtx";
+  if (!exists(k)) GTEST_SKIP() << "no reference data at " << k;
+  const MatrixFile m = readMatrixMarketLocal(k);
+  EXPECT_EQ(m.id, "stif");
+  EXPECT_EQ(m.values.rows(), 2);
+  EXPECT_EQ(m.values.cols(), 2);
+  EXPECT_EQ(run(matviewMain, {"matview", k, "-o", tmp("typsec_K.png")}), 0);
+  EXPECT_TRUE(exists(tmp("typsec_K.png")));
+}
+
+TEST(Cli, UniversalLocalReader) {
+  put(tmp("plate.uf"), kUniversal);
+  const UniversalFile uf = readUniversalLocal(tmp("plate.uf"));
+  ASSERT_EQ(uf.nodes.rows(), 4);
+  EXPECT_EQ(uf.nodeIds, (std::vector<long>{1, 2, 3, 4}));
+  EXPECT_EQ(uf.nodes.row(1), Eigen::RowVector3d(1, 0, 0));
+  EXPECT_EQ(uf.nodes.row(2), Eigen::RowVector3d(1, 1, 0));
+  EXPECT_EQ(uf.connectivity, (std::vector<long>{1, 2, 3, 4, 1}));
+  ASSERT_EQ(uf.modes.size(), 1u);
+  EXPECT_EQ(uf.modes[0].number, 2);
+  EXPECT_EQ(uf.modes[0].title, "flutter mode 2");
+  EXPECT_DOUBLE_EQ(uf.modes[0].sigma, -1);
+  EXPECT_DOUBLE_EQ(uf.modes[0].omega, 62.8);
+  EXPECT_EQ(uf.modes[0].shape(2, 2), std::complex<double>(0.2, -0.05));
+  const ModeModel m = modeModel(uf, 0);
+  EXPECT_EQ(connectivitySegments(m).size(), 4u);
+  EXPECT_THROW(modeModel(uf, 1), flaps::Error);
+  // Truncated dataset: error with the file name.
+  std::string cut = kUniversal;
+  cut = cut.substr(0, cut.find("         4\n  0.0"));
+  put(tmp("cut.uf"), cut);
+  try {
+    readUniversalLocal(tmp("cut.uf"));
+    ADD_FAILURE();
+  } catch (const flaps::Error& e) {
+    EXPECT_EQ(e.where().file, tmp("cut.uf"));
+  }
+  put(tmp("junk.uf"), "hello\n");
+  EXPECT_THROW(readUniversalLocal(tmp("junk.uf")), flaps::Error);
+}
+
+TEST(Cli, AmvisWritesFramesGifAndGltf) {
+  put(tmp("plate.uf"), kUniversal);
+  const std::string prefix = tmp("plate_anim");
+  // The .uf extension may be left off (10.21.5).
+  ASSERT_EQ(run(amvisMain, {"amvis", tmp("plate"), "-frames", "8", "-size", "200x150", "-o", prefix}), 0);
+  const auto gif = readGif(prefix + ".gif");
+  ASSERT_EQ(gif.size(), 8u);
+  EXPECT_EQ(gif[0].width, 200);
+  const Image f0 = readPng(prefix + "_000.png"), f7 = readPng(prefix + "_007.png");
+  EXPECT_EQ(f0.height, 150);
+  EXPECT_NE(f0.rgba, f7.rgba);
+  Assimp::Importer imp;
+  const aiScene* sc = imp.ReadFile(prefix + ".gltf", 0);
+  ASSERT_NE(sc, nullptr) << imp.GetErrorString();
+  EXPECT_EQ(sc->mRootNode->mNumChildren, 9u);
+  EXPECT_EQ(run(amvisMain, {"amvis", tmp("nonexistent")}), 1);
+  EXPECT_EQ(run(amvisMain, {"amvis", tmp("plate.uf"), "-frames", "0"}), 2);
+  EXPECT_EQ(run(amvisMain, {"amvis"}), 2);
+}
+
+TEST(Cli, VisPlotsSelectedCurvesOfEsaFiles) {
+  using flaps::formats::EsaCurve;
+  std::vector<EsaCurve> curves;
+  for (int m = 1; m <= 4; ++m) {
+    EsaCurve c;
+    c.runid = "mode_" + std::to_string(m);
+    c.mode = m;
+    c.params = {{"vtas", "true airspeed", "knots"}, {"growth", "growth rate", ""}, {"freq", "frequency", "Hz"}};
+    c.values.resize(5, 3);
+    for (int i = 0; i < 5; ++i) c.values.row(i) << 100 * i, 0.01 * m * (i - 2), m + 0.1 * i;
+    c.target.assign(5, false);
+    curves.push_back(c);
+  }
+  flaps::formats::writeEsa(tmp("pk.esa"), curves);
+  const std::string svg = tmp("pk_sel.svg");
+  ASSERT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "growth", "-r", "(mode_1 to mode_3 by 2)", tmp("pk"), "-o", svg}), 0);
+  const std::string s = slurp(svg);
+  size_t n = 0;
+  for (size_t k = s.find("stroke-width:1.6"); k != std::string::npos; k = s.find("stroke-width:1.6", k + 1)) ++n;
+  EXPECT_EQ(n, 2u);  // mode_1 and mode_3 only
+  // Two y parameters, HTML: labels and data of every curve.
+  const std::string html = tmp("pk.html");
+  ASSERT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "(growth, freq)", tmp("pk.esa"), "o=" + html}), 0);
+  const std::string h = slurp(html);
+  EXPECT_NE(h.find("\"label\":\"mode 4: freq\""), std::string::npos);
+  EXPECT_NE(h.find("\"label\":\"true airspeed (knots)\""), std::string::npos);
+  EXPECT_NE(h.find("\"columns\":[\"vtas (knots)\",\"growth\",\"freq (Hz)\"]"), std::string::npos);
+  // PNG with fixed ranges: the curve of mode 2 passes through its data points.
+  const std::string png = tmp("pk.png");
+  ASSERT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "growth", "-r", "mode_2", "-xmin", "0", "-xmax", "400",
+                          "-ymin", "-0.05", "-ymax", "0.05", tmp("pk.esa"), "-o", png}),
+            0);
+  Plot p;  // the same plot, to get the frame geometry
+  p.series.resize(1);
+  p.series[0].label = "mode 2";
+  p.x.min = 0; p.x.max = 400; p.y.min = -0.05; p.y.max = 0.05;
+  p.x.label = "true airspeed (knots)";
+  p.y.label = "growth rate";
+  const Frame f = layout(p);
+  const Image img = readPng(png);
+  const Rgb c = curveColor(0);
+  for (int i = 0; i < 5; ++i) {
+    const double x = f.left + 100.0 * i / 400 * f.width;
+    const double y = f.top + f.height - (0.02 * (i - 2) + 0.05) / 0.1 * f.height;
+    bool found = false;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int px = static_cast<int>(x) + dx, py = static_cast<int>(y) + dy;
+        if (px < 0 || py < 0 || px >= img.width || py >= img.height) continue;
+        const uint8_t* q = img.at(px, py);
+        found |= std::abs(q[0] - 255 * c.r) < 30 && std::abs(q[1] - 255 * c.g) < 30 && std::abs(q[2] - 255 * c.b) < 30;
+      }
+    EXPECT_TRUE(found) << "point " << i;
+  }
+  // Errors: missing -y (usage), unknown parameter (input), bad file (input).
+  EXPECT_EQ(run(visMain, {"vis", "-x", "vtas", tmp("pk.esa")}), 2);
+  EXPECT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "mach", tmp("pk.esa"), "-o", tmp("x.png")}), 1);
+  put(tmp("broken.esa"), "esa 1\ncurve a\nparam x \"\" \"\"\npoint 1 2\nend\n");
+  EXPECT_EQ(run(visMain, {"vis", "-x", "x", "-y", "x", tmp("broken.esa"), "-o", tmp("x.png")}), 1);
+  EXPECT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "growth", "-xmin", "1", tmp("pk.esa")}), 2);
+}
