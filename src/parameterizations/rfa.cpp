@@ -68,8 +68,8 @@ RationalApprox RationalApprox::fit(const std::vector<cplx>& p,
   Eigen::MatrixXd B(2 * m, rows * cols);
   for (Eigen::Index k = 0; k < m; ++k) {
     for (size_t i = 0; i < beta.size(); ++i)
-        if (std::abs(p[k] + beta[i]) < 1e-300)
-          throw Error("rfa: p = -beta at matrix " + std::to_string(k + 1));
+      if (std::abs(p[k] + beta[i]) < 1e-300)
+        throw Error("rfa: p = -beta at matrix " + std::to_string(k + 1));
     Eigen::VectorXcd b = basisAt(p[k], beta);
     A.row(2 * k) = b.real().transpose();
     A.row(2 * k + 1) = b.imag().transpose();
