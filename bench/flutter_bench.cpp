@@ -114,7 +114,11 @@ int main(int argc, char** argv) {
     const double s = median(ts), t = median(tt);
     std::printf("%5d %6zu %7d %8d %9d %12.4f %12.4f %12.3f %10.2f %9s\n", n, starts.size(), steps, newton, jac, s,
                 t, steps > 0 ? 1e3 * s / steps : 0.0, t > 0 ? s / t : 0.0, identical(serial, threaded) ? "yes" : "NO");
-    std::printf("      growth=0 crossings found: %d;", targets);
+    std::printf("      ends:");
+    for (const auto& c : serial)
+      std::printf(" mode %d %s at vtas %.1f (%d steps, %d rejected);", c.mode + 1, c.message.c_str(),
+                  c.points.empty() ? 0.0 : c.points.back().actives(0), c.steps, c.rejectedSteps);
+    std::printf("\n      growth=0 crossings found: %d;", targets);
     for (const auto& c : serial)
       for (const auto& p : c.targets) std::printf(" mode %d vtas %.2f freq %.3f;", c.mode + 1, p.actives(0), p.actives(1));
     std::printf("\n");

@@ -2,7 +2,9 @@
 // crossing of the tracked curves against the exact Theodorsen flutter point.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -96,18 +98,21 @@ TEST(TypicalSection, PkFlutterPointFromRfiSpline) {
   EXPECT_NEAR(r.starts[1].actives(2), ref[0][7], 2e-2 * std::abs(ref[0][7]));
 }
 
-TEST(TypicalSection, PkCurvesFollowReference) {
-  TypicalSection ts;
-  if (!flaps::testsupport::loadTypicalSection(dataDir(), ts)) GTEST_SKIP() << "no data in " << dataDir();
-  const TrackRun r = runTypsec(ts, false);
-  const auto ref = readCsv(dataDir() + "/reference_pk.csv");
-  // Interpolate each curve linearly in vtas at the reference speeds inside the run and
-  // compare frequencies (0.3 %) and growth (0.01 absolute): tabulated vs exact aerodynamics.
+// Interpolates each curve linearly in vtas at the reference speeds inside the run and
+// compares frequency (0.3 %) and growth (0.01 absolute): tabulated vs exact aerodynamics.
+// With rfrLimit > 0 only reference points with |sigma / U| <= rfrLimit count: outside the
+// tabulated rfr range the quadratic interpolation in rfr is an extrapolation.
+static void compareWithReference(const TrackRun& r, const std::string& csv, double rfrLimit = 0.0) {
+  const auto ref = readCsv(csv);
+  ASSERT_FALSE(ref.empty()) << csv;
+  ASSERT_EQ(r.curves.size(), 2u);
   int compared = 0;
+  double maxFreq = 0.0, maxGrowth = 0.0;
   for (int m = 0; m < 2; ++m) {
     const auto& pts = r.curves[m].points;
     for (const auto& row : ref) {
       const double U = row[0];
+      if (rfrLimit > 0 && std::abs(row[2 + 3 * m] / U) > rfrLimit) continue;
       for (size_t i = 1; i < pts.size(); ++i) {
         const double v0 = pts[i - 1].actives(0), v1 = pts[i].actives(0);
         if (v0 <= U && U <= v1 && v1 > v0) {
@@ -115,6 +120,8 @@ TEST(TypicalSection, PkCurvesFollowReference) {
           const Eigen::Vector3d a = (1 - w) * pts[i - 1].actives + w * pts[i].actives;
           EXPECT_NEAR(a(1), row[3 + 3 * m], 3e-3 * row[3 + 3 * m]) << "mode " << m << " U " << U;
           EXPECT_NEAR(a(2), row[4 + 3 * m], 1e-2) << "mode " << m << " U " << U;
+          maxFreq = std::max(maxFreq, std::abs(a(1) / row[3 + 3 * m] - 1));
+          maxGrowth = std::max(maxGrowth, std::abs(a(2) - row[4 + 3 * m]));
           ++compared;
           break;
         }
@@ -122,6 +129,20 @@ TEST(TypicalSection, PkCurvesFollowReference) {
     }
   }
   EXPECT_GT(compared, 20);
+  std::printf("%s: %d points, max freq deviation %.4f %%, max growth deviation %.5f\n", csv.c_str(), compared,
+              100 * maxFreq, maxGrowth);
+}
+
+TEST(TypicalSection, PkCurvesFollowReference) {
+  TypicalSection ts;
+  if (!flaps::testsupport::loadTypicalSection(dataDir(), ts)) GTEST_SKIP() << "no data in " << dataDir();
+  compareWithReference(runTypsec(ts, false), dataDir() + "/reference_pk.csv");
+}
+
+TEST(TypicalSection, PCurvesFollowReference) {
+  TypicalSection ts;
+  if (!flaps::testsupport::loadTypicalSection(dataDir(), ts)) GTEST_SKIP() << "no data in " << dataDir();
+  compareWithReference(runTypsec(ts, true), dataDir() + "/reference_p.csv", 1.0 / 300.0);
 }
 
 TEST(TypicalSection, PkFlutterPointNaturalSpline) {
