@@ -1,0 +1,117 @@
+#include "commands/import.h"
+
+#include <filesystem>
+
+#include "commands/print.h"
+#include "flaps/formats/detect.h"
+#include "flaps/formats/universal.h"
+
+namespace flaps::commands {
+
+namespace {
+
+// A Universal file's nodal set as database objects (decisions.md): nodes,
+// freedoms, modes (one column per mode), freqs and connectivity, all with set=N.
+std::vector<db::Entry> nodalSetEntries(const formats::NodalSet& s, int set) {
+  auto id = [&](const char* name) {
+    db::MatrixId m(name);
+    m.setAttribute("set", std::to_string(set));
+    return m;
+  };
+  std::vector<db::Entry> out;
+  auto nodes = std::make_shared<db::Nodes>();
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const auto& n = s.nodes[i];
+    nodes->nodes.push_back({n.id, n.x, n.y, n.z, n.dispCs, static_cast<int64_t>(i) + 1});
+  }
+  out.push_back({id("nodes"), nodes});
+  auto fr = std::make_shared<db::Freedoms>();
+  for (const auto& f : s.freedoms) {
+    if (f.dof < 1 || f.dof > 6)
+      throw Error("import: freedom " + std::to_string(f.node) + "/" + std::to_string(f.dof) +
+                  " is a scalar point, which the freedoms kind cannot hold");
+    fr->freedoms.push_back({f.node, f.dof});
+  }
+  if (!fr->freedoms.empty()) out.push_back({id("freedoms"), fr});
+  formats::NamedMatrix modes;
+  modes.data = s.modes;
+  if (modes.rows() > 0 && modes.cols() > 0) out.push_back({id("modes"), fromNamedMatrix(modes)});
+  if (!s.frequencies.empty()) {
+    Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(s.frequencies.data(),
+                                                          static_cast<Eigen::Index>(s.frequencies.size()));
+    out.push_back({id("freqs"), std::make_shared<db::Matrix>(Eigen::MatrixXd(f))});
+  }
+  if (!s.connectivity.empty())
+    out.push_back({id("connectivity"), std::make_shared<db::IntArray>(s.connectivity)});
+  return out;
+}
+
+}  // namespace
+
+std::vector<lang::OptionInfo> ImportCommand::options() const {
+  return {{"i", "file to import (or give the file name alone)"},
+          {"format", "mm, output4, dmig, matlab, universal (default: from the extension or contents)"},
+          {"set", "Universal files: the N of nodes,set=N ... (default 1)"}};
+}
+
+void ImportCommand::run(const lang::CommandCall& call, Context& ctx) {
+  lang::OptionReader opts(call, options());
+  std::vector<std::pair<std::string, SourceLoc>> files;
+  if (const lang::Option* o = opts.find("i")) {
+    if (!o->value) lang::fail(*o, "i= needs a file name");
+    for (const auto& p : lang::toStringList(*o->value)) files.emplace_back(p, o->value->loc);
+  }
+  formats::ImportOptions io;
+  if (const lang::Option* o = opts.find("format")) {
+    if (!o->value) lang::fail(*o, "format= needs a format name");
+    std::string f = lang::text(*o->value);
+    io.format = (f == "mm" || f == "matrix market" || f == "matrixmarket")
+                    ? formats::Format::MatrixMarket
+                    : formats::formatFromName(f);
+    if (io.format == formats::Format::Unknown) lang::fail(*o->value, "unknown import format \"" + f + "\"");
+  }
+  int64_t set = opts.getInt("set", 1);
+  io.set = static_cast<int>(set);
+  for (const lang::Option* o : opts.unused()) {
+    if (o->form != lang::Option::Form::Keyword || o->value) continue;
+    for (const auto& p : lang::toStringList(o->key)) files.emplace_back(p, o->key.loc);
+    opts.markUsed(o);
+  }
+  opts.rejectUnused();
+  if (files.empty()) throw Error("import needs a file name: import{file.mm} or import{i=file.mm}", call.loc);
+  for (const auto& [name, loc] : files) {
+    std::string path = ctx.resolveFile(name);
+    std::vector<db::Entry> entries;
+    try {
+      if (!std::filesystem::exists(path)) throw Error("import: no such file \"" + name + "\"");
+      formats::Format f = io.format != formats::Format::Unknown ? io.format : formats::detectFormat(path);
+      if (f == formats::Format::Universal) {
+        entries = nodalSetEntries(formats::readUniversal(path, io.universal), io.set);
+      } else {
+        formats::ImportOptions one = io;
+        one.format = f;
+        for (const auto& m : formats::readMatrices(path, one)) {
+          // Matrix Market: "% mid:" gives the id, else the file's base name (decisions.md).
+          std::string idText = m.name.empty() ? std::filesystem::path(name).stem().string() : m.name;
+          db::MatrixId id;
+          try {
+            id = db::MatrixId::parse(idText);
+          } catch (const Error&) {
+            id = db::MatrixId(std::filesystem::path(name).stem().string());
+          }
+          if (id.name().empty() || id.ellipsis())
+            throw Error("import: \"" + idText + "\" in " + name + " is not a usable matrix id");
+          entries.push_back({id, fromNamedMatrix(m)});
+        }
+      }
+    } catch (const Error& e) {
+      throw Error(e.what(), e.where().known() ? e.where() : loc);
+    }
+    for (const auto& e : entries) {
+      ctx.database.put(e.id, e.object);
+      *ctx.out << "imported " << e.id.str() << ' ' << e.object->describe() << " from " << name << '\n';
+    }
+  }
+}
+
+}  // namespace flaps::commands

@@ -1,0 +1,41 @@
+#include "commands/save.h"
+
+#include <filesystem>
+
+#include "commands/print.h"
+#include "flaps/database/savefile.h"
+
+namespace flaps::commands {
+
+std::vector<lang::OptionInfo> SaveCommand::options() const {
+  return {{"o", "savefile to write (default: savefile)"},
+          {"append", "keep what the savefile already holds (same ids are replaced)"}};
+}
+
+void SaveCommand::run(const lang::CommandCall& call, Context& ctx) {
+  lang::OptionReader opts(call, options());
+  std::string path = opts.getString("o", "savefile");
+  bool append = opts.getFlag("append");
+  IdRequest req = collectIds(opts, call);
+  opts.rejectUnused();
+  if (path.empty()) throw Error("save: o= needs a file name", call.loc);
+  // Default: every matrix. Ids use the automatic trailing ellipsis, so
+  // save{"target,id=pk"} finds the targets whatever other attributes they have.
+  std::vector<db::Entry> entries = selectIds(req, ctx.database, true, true);
+  size_t kept = 0;
+  if (append && std::filesystem::exists(path)) {
+    db::Database merged;
+    merged.setSignificantFigures(ctx.database.significantFigures());
+    for (auto& e : db::readSavefile(path)) merged.put(e.id, e.object);
+    for (const auto& e : entries) merged.put(e.id, e.object);
+    kept = merged.entries().size() - entries.size();
+    entries = merged.entries();
+  }
+  db::writeSavefile(path, entries);
+  *ctx.out << "saved " << entries.size() << (entries.size() == 1 ? " matrix" : " matrices")
+           << " on " << path;
+  if (append) *ctx.out << " (" << kept << " kept from the old file)";
+  *ctx.out << '\n';
+}
+
+}  // namespace flaps::commands
