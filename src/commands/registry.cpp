@@ -3,17 +3,33 @@
 #include "flaps/commands/command.h"
 
 #include "commands/alge.h"
+#include "commands/catalog.h"
+#include "commands/export.h"
 #include "commands/extract.h"
+#include "commands/import.h"
 #include "commands/merge.h"
 #include "commands/output.h"
+#include "commands/print.h"
+#include "commands/purge.h"
+#include "commands/rename.h"
+#include "commands/restore.h"
+#include "commands/save.h"
 
 namespace flaps::commands {
 
 void registerAllCommands(Registry& registry) {
   registry.add(std::make_unique<AlgeCommand>());
+  registry.add(std::make_unique<CatalogCommand>());
+  registry.add(std::make_unique<ExportCommand>());
   registry.add(std::make_unique<ExtractCommand>());
+  registry.add(std::make_unique<ImportCommand>());
   registry.add(std::make_unique<MergeCommand>());
   registry.add(std::make_unique<OutputCommand>());
+  registry.add(std::make_unique<PrintCommand>());
+  registry.add(std::make_unique<PurgeCommand>());
+  registry.add(std::make_unique<RenameCommand>());
+  registry.add(std::make_unique<RestoreCommand>());
+  registry.add(std::make_unique<SaveCommand>());
 }
 
 }  // namespace flaps::commands
