@@ -116,13 +116,30 @@ std::vector<Image> renderAnimation(const ModeModel& m, const AnimationOptions& o
   all.push_back(m.nodes);
   const Camera cam = fitCamera(all, opt.azimuth, opt.elevation, opt.width, opt.height);
   std::vector<Image> out;
+  const int ss = opt.supersample;
+  if (ss < 1 || ss > 4) throw Error("animated mode: supersample must be 1..4");
   for (const auto& f : frames) {
-    LineSet under{m.nodes, seg, {0.72, 0.72, 0.72}, 1.0};
-    LineSet def{f, seg, {0.80, 0.10, 0.10}, 2.0};
-    LineSet pts{f, {}, {0.05, 0.05, 0.45}, 3.0};
+    LineSet under{m.nodes, seg, {0.72, 0.72, 0.72}, 1.0 * ss};
+    LineSet def{f, seg, {0.80, 0.10, 0.10}, 2.0 * ss};
+    LineSet pts{f, {}, {0.05, 0.05, 0.45}, 3.0 * ss};
     std::vector<LineSet> sets = {under, def};
     if (seg.empty()) sets.back() = pts;  // nodes only: show them as points
-    out.push_back(renderLines(sets, cam, opt.width, opt.height));
+    const Image big = renderLines(sets, cam, opt.width * ss, opt.height * ss);
+    if (ss == 1) {
+      out.push_back(big);
+      continue;
+    }
+    // Box filter down to the requested size: anti-aliased lines on any GL.
+    Image img(opt.width, opt.height);
+    for (int y = 0; y < opt.height; ++y)
+      for (int x = 0; x < opt.width; ++x)
+        for (int c = 0; c < 4; ++c) {
+          int sum = 0;
+          for (int j = 0; j < ss; ++j)
+            for (int i = 0; i < ss; ++i) sum += big.at(x * ss + i, y * ss + j)[c];
+          img.at(x, y)[c] = static_cast<uint8_t>((sum + ss * ss / 2) / (ss * ss));
+        }
+    out.push_back(std::move(img));
   }
   return out;
 }

@@ -66,6 +66,7 @@ struct AnimationOptions {
   int width = 640, height = 480;  // rendered image size
   double azimuth = 35, elevation = 25;  // viewing direction in degrees
   int delayCs = 0;       // GIF delay per frame; 0 = one period in 2 s
+  int supersample = 2;   // render at this multiple of the size and average: smooth lines
 };
 
 // Deformed node positions for each frame, nodes + scale * x(t_k).
