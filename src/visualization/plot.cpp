@@ -248,6 +248,26 @@ void drawPlot(cairo_t* cr, const Plot& plot, const Frame& f) {
     cairo_stroke(cr);
     showText(cr, f.yt.labels[i], f.left - 6, y, 1.0, 0.5);
   }
+  // Minor ticks at 2..9 times the decades of log axes.
+  auto minor = [&](const Ticks& t, bool isX) {
+    for (int k = static_cast<int>(std::floor(std::log10(t.lo))); k <= static_cast<int>(std::ceil(std::log10(t.hi))); ++k)
+      for (int m = 2; m <= 9; ++m) {
+        const double v = m * std::pow(10.0, k);
+        if (v <= t.lo || v >= t.hi) continue;
+        if (isX) {
+          const double x = std::round(f.px(v)) + 0.5;
+          cairo_move_to(cr, x, B);
+          cairo_line_to(cr, x, B - 3);
+        } else {
+          const double y = std::round(f.py(v)) + 0.5;
+          cairo_move_to(cr, f.left, y);
+          cairo_line_to(cr, f.left + 3, y);
+        }
+      }
+    cairo_stroke(cr);
+  };
+  if (f.xlog) minor(f.xt, true);
+  if (f.ylog) minor(f.yt, false);
   // Axis labels and title.
   if (!plot.x.label.empty())
     showText(cr, plot.x.label, f.left + f.width / 2, B + 6 + kFont + 10, 0.5, 0.0);

@@ -176,6 +176,34 @@ TEST(Cli, UniversalLocalReader) {
   EXPECT_THROW(readUniversalLocal(tmp("junk.uf")), flaps::Error);
 }
 
+TEST(Cli, UniversalRealModeSixDof) {
+  // Analysis type 2 (normal mode), data characteristic 3 (6 dof), real data:
+  // record 8 starts with the frequency in Hz; rotations are not drawn.
+  const std::string text =
+      "    -1\n    15\n"
+      "        11         0         0         0  0.00000E+00  0.00000E+00  0.00000E+00\n"
+      "        12         0         0         0  2.00000E+00  0.00000E+00  0.00000E+00\n"
+      "    -1\n    -1\n    55\nbending\nb\nc\nd\ne\n"
+      "         1         2         3         8         2         6\n"
+      "         2         4         1         7\n"
+      "  1.25000E+01  1.00000E+00  0.00000E+00  0.00000E+00\n"
+      "        11\n  0.00000E+00  0.00000E+00  0.00000E+00  9.00000E+00  9.00000E+00  9.00000E+00\n"
+      "        12\n  0.00000E+00  0.00000E+00 -3.00000E-01  9.00000E+00  9.00000E+00  9.00000E+00\n"
+      "    -1\n";
+  put(tmp("real6.uf"), text);
+  const UniversalFile uf = readUniversalLocal(tmp("real6.uf"));
+  ASSERT_EQ(uf.modes.size(), 1u);
+  EXPECT_EQ(uf.modes[0].number, 7);
+  EXPECT_DOUBLE_EQ(uf.modes[0].omega, 2 * M_PI * 12.5);
+  EXPECT_EQ(uf.modes[0].sigma, 0);
+  EXPECT_EQ(uf.modes[0].shape(1, 2), std::complex<double>(-0.3, 0));
+  EXPECT_EQ(uf.modes[0].shape.row(0).norm(), 0);
+  EXPECT_TRUE(uf.connectivity.empty());
+  // Without connectivity amvis draws the nodes as points.
+  EXPECT_EQ(run(amvisMain, {"amvis", tmp("real6.uf"), "-frames", "4", "-size", "120x90", "-o", tmp("real6")}), 0);
+  EXPECT_EQ(readGif(tmp("real6.gif")).size(), 4u);
+}
+
 TEST(Cli, AmvisWritesFramesGifAndGltf) {
   put(tmp("plate.uf"), kUniversal);
   const std::string prefix = tmp("plate_anim");
