@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "flaps/commands/alge_expression.h"
+#include "flaps/language/interpreter.h"
 
 namespace flaps::commands {
 
@@ -99,6 +100,54 @@ std::string formatScalar(const ae::Scalar& s) {
 }
 
 }  // namespace
+
+namespace {
+
+const Context& hostContext(const lang::FunctionCall& c) {
+  auto* p = std::any_cast<Context*>(&c.host);
+  if (!p || !*p) throw Error(c.name + "() needs a running apex job", c.loc);
+  return **p;
+}
+
+// The one dense matrix `id` names, as complex for uniform access.
+Eigen::MatrixXcd matrixArgument(const lang::FunctionCall& c) {
+  const Context& ctx = hostContext(c);
+  db::Entry e = ctx.database.fetchOne(c.string(0), c.loc);
+  return toDense(*e.object, e.id.str(), c.loc).asComplex();
+}
+
+std::complex<double> elementArgument(const lang::FunctionCall& c) {
+  c.arity(3);
+  Eigen::MatrixXcd m = matrixArgument(c);
+  int64_t i = c.integer(1), j = c.integer(2);
+  if (i < 1 || i > m.rows() || j < 1 || j > m.cols())
+    throw Error(c.name + "(\"" + c.string(0) + "\", " + std::to_string(i) + ", " + std::to_string(j) +
+                    "): outside the " + std::to_string(m.rows()) + " by " + std::to_string(m.cols()) + " matrix",
+                c.loc);
+  return m(i - 1, j - 1);
+}
+
+}  // namespace
+
+void registerMatrixFunctions() {
+  auto& r = lang::FunctionRegistry::instance();
+  r.add("element", [](const lang::FunctionCall& c) -> lang::RtValue { return elementArgument(c).real(); });
+  r.add("imagElement", [](const lang::FunctionCall& c) -> lang::RtValue { return elementArgument(c).imag(); });
+  r.add("matrixNorm", [](const lang::FunctionCall& c) -> lang::RtValue {
+    c.arity(1);
+    return matrixArgument(c).norm();
+  });
+  r.add("matrixRows", [](const lang::FunctionCall& c) -> lang::RtValue {
+    c.arity(1);
+    return static_cast<int64_t>(matrixArgument(c).rows());
+  });
+  r.add("matrixCols", [](const lang::FunctionCall& c) -> lang::RtValue {
+    c.arity(1);
+    return static_cast<int64_t>(matrixArgument(c).cols());
+  });
+}
+
+AlgeCommand::AlgeCommand() { registerMatrixFunctions(); }
 
 void AlgeCommand::run(const lang::CommandCall& call, Context& ctx) {
   std::map<std::string, ae::Scalar> temps;

@@ -8,6 +8,7 @@ namespace flaps::commands {
 
 class AlgeCommand : public Command {
  public:
+  AlgeCommand();  // also registers the deck functions below
   std::string name() const override { return "alge"; }
   std::string summary() const override {
     return "matrix algebra: + - * /, (t) (*) (-1) (-t), pseudo-inverse, diag, real, imag, conj, MAC";
@@ -25,5 +26,14 @@ db::MatrixId resultId(const std::string& output, const SourceLoc& where, const d
 // option as written (Option::rawText) when the parser kept it, otherwise
 // rebuilt from its key and value.
 std::string equationText(const lang::Option& o);
+
+// Deck functions that read matrices into the statement language, so that a
+// deck can check its own results (`if (matrixNorm("err") > 1e-10) exit(1);`):
+//   element(id, i, j)      real part of element (i, j), 1-based
+//   imagElement(id, i, j)  imaginary part (0 for a real matrix)
+//   matrixNorm(id)         Frobenius norm sqrt(sum |a_ij|^2)
+//   matrixRows(id), matrixCols(id)   dimensions (int)
+// `id` must name exactly one real or complex matrix (sparse too).
+void registerMatrixFunctions();
 
 }  // namespace flaps::commands

@@ -7,6 +7,7 @@
 #include "commands/alge.h"
 #include "commands/extract.h"
 #include "commands/merge.h"
+#include "flaps/language/interpreter.h"
 #include "flaps/language/parser.h"
 
 using namespace flaps;
@@ -339,4 +340,48 @@ TEST(MergeCommand, Errors) {
   job.ctx.database.put(db::MatrixId::parse("n1"), n1);
   e = job.fault("merge", "c{col=(n1, n1)}");
   EXPECT_NE(std::string(e.what()).find("by rows only"), std::string::npos) << e.what();
+}
+
+TEST(AlgeCommand, QuotedMacThroughTheDeckParser) {
+  // 10.5's MAC example, quoted so that the deck parser keeps it whole.
+  Job job;
+  MatrixXd b = numbered(4, 10), c = numbered(4, 10);
+  job.put("b", b);
+  job.put("c", c);
+  job.run("alge", " a = \"MAC(b{col=(1,3 to 10)}, c{col=(2,3 to 10)})\" ");
+  const MatrixXd& a = job.get("a").real();
+  ASSERT_EQ(a.rows(), 9);
+  ASSERT_EQ(a.cols(), 9);
+  // Reference: the MAC formula on the selected columns, written out.
+  std::vector<int> cb = {1, 3, 4, 5, 6, 7, 8, 9, 10}, cc = {2, 3, 4, 5, 6, 7, 8, 9, 10};
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j) {
+      Eigen::VectorXd x = b.col(cb[i] - 1), y = c.col(cc[j] - 1);
+      double ref = std::pow(x.dot(y), 2) / (x.dot(x) * y.dot(y));
+      EXPECT_NEAR(a(i, j), ref, 1e-14);
+    }
+  EXPECT_NEAR(a(1, 1), 1.0, 1e-15);  // column 3 of b against column 3 of c
+}
+
+TEST(AlgeCommand, DeckFunctionsReadMatrices) {
+  Job job;
+  MatrixXcd z(2, 2);
+  z << std::complex<double>(1, 2), 3, std::complex<double>(0, -4), 0;
+  job.putc("z", z);
+  commands::registerMatrixFunctions();
+  auto call = [&](const std::string& f, std::vector<lang::RtValue> args) {
+    lang::FunctionCall c;
+    c.name = f;
+    c.args = std::move(args);
+    c.host = &job.ctx;
+    const lang::Function* fn = lang::FunctionRegistry::instance().find(f);
+    if (!fn) throw std::runtime_error("no function " + f);
+    return (*fn)(c);
+  };
+  EXPECT_EQ(std::get<double>(call("element", {std::string("z"), int64_t{1}, int64_t{1}})), 1.0);
+  EXPECT_EQ(std::get<double>(call("imagElement", {std::string("z"), int64_t{2}, int64_t{1}})), -4.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(call("matrixNorm", {std::string("z")})), std::sqrt(1 + 4 + 9 + 16.0));
+  EXPECT_EQ(std::get<int64_t>(call("matrixRows", {std::string("z")})), 2);
+  EXPECT_THROW(call("element", {std::string("z"), int64_t{3}, int64_t{1}}), Error);
+  EXPECT_THROW(call("matrixNorm", {std::string("nothere")}), Error);
 }

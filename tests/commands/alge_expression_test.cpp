@@ -259,7 +259,7 @@ TEST(AlgeExpression, ScalarTemporaryAndConstants) {
   EXPECT_DOUBLE_EQ(job.run("v = RPD").scalar.v.real(), M_PI / 180.0);
   EXPECT_DOUBLE_EQ(job.run("v = G").scalar.v.real(), 386.0885826);
   EXPECT_NEAR(job.run("v = KPIPS").scalar.v.real(), 0.0493736500, 1e-10);  // eq. 2.1
-  EXPECT_DOUBLE_EQ(job.run("v = RSRPM").scalar.v.real(), 60.0 / (2.0 * M_PI));
+  EXPECT_DOUBLE_EQ(job.run("v = RSRPM").scalar.v.real(), 2.0 * M_PI / 60.0);  // the formula of 2.5
   EXPECT_DOUBLE_EQ(job.run("v = PI").scalar.v.real(), 3.14159265358979323846);
 }
 

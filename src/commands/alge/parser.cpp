@@ -484,8 +484,8 @@ void resolveNode(Node& n, Equation& eq, const Scope& scope) {
 }  // namespace
 
 std::optional<double> constant(const std::string& name) {
-  // Manual 2.5. HZPRS is Hz per rad/s and RSRPM rpm per rad/s, so that
-  // external = internal * factor as in parameter conversions (5.1); KPIPS is
+  // Manual 2.5 (the same values as flaps/parameters/constants.h). HZPRS is Hz
+  // per rad/s; RSRPM is the manual's formula 2 pi/60, rad/s per rpm; KPIPS is
   // eq. 2.1 (knots per in/s).
   constexpr double pi = 3.14159265358979323846;
   if (name == "PI") return pi;
@@ -493,7 +493,7 @@ std::optional<double> constant(const std::string& name) {
   if (name == "RPD") return pi / 180.0;
   if (name == "G") return 386.0885826;
   if (name == "HZPRS") return 1.0 / (2.0 * pi);
-  if (name == "RSRPM") return 60.0 / (2.0 * pi);
+  if (name == "RSRPM") return 2.0 * pi / 60.0;
   if (name == "KPIPS") return 3600.0 / (12.0 * 6076.11549);
   return std::nullopt;
 }
