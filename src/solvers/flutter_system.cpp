@@ -30,9 +30,15 @@ Eigen::Vector3d FlutterSystem::actives(const Eigen::VectorXd& x) const {
 }
 
 void FlutterSystem::evaluateAt(const Eigen::VectorXd& x) {
+  // D depends on the actives only; Newton evaluates the residual and then the Jacobian at
+  // the same point, so the last evaluation is reused when the actives are bit-identical.
   const Eigen::Vector3d a = actives(x);
+  if (haveD_ && a == lastActives_) return;
   Eigen::VectorXd av = a;
+  haveD_ = false;
   dm_.evaluate(av, D_, dD_);
+  lastActives_ = a;
+  haveD_ = true;
 }
 
 void FlutterSystem::residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) {

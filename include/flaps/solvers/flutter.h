@@ -62,6 +62,8 @@ class FlutterSystem : public ContinuationProblem {
   double rowScale_;
   Eigen::MatrixXcd D_;
   std::vector<Eigen::MatrixXcd> dD_;
+  Eigen::Vector3d lastActives_ = Eigen::Vector3d::Zero();
+  bool haveD_ = false;
 };
 
 // Aerodynamic matrix Q(p), p = rfr + i rfi, with its partial derivatives in rfr and rfi.
