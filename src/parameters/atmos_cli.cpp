@@ -1,0 +1,93 @@
+#include "flaps/parameters/atmos_cli.h"
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "flaps/parameters/atmosphere.h"
+#include "flaps/parameters/constants.h"
+#include "flaps/parameters/definition.h"
+
+namespace flaps::parameters {
+
+namespace {
+
+void usage(std::ostream& o) {
+  o << "usage: apex atmos alt=<ft> | alt=(a to b by c) | alt=(a,b,...)\n"
+       "                  rho=<lbf-sec^2/in^4> | spress=<lbf/in^2>\n"
+       "U.S. Standard Atmosphere 1976 (-16404 to 282152 ft geometric altitude).\n";
+}
+
+std::string line(const char* fmt, double a, double b, double c, double d, double e) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d, e);
+  return buf;
+}
+
+}  // namespace
+
+int atmosMain(int argc, char** argv) { return atmosMain(argc, argv, std::cout, std::cerr); }
+
+int atmosMain(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> args;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i] ? argv[i] : "";
+    if (i == 0 && a.find('=') == std::string::npos) continue;  // program name
+    if (a == "atmos") continue;
+    args.push_back(a);
+  }
+  if (args.empty() || args[0] == "-h" || args[0] == "--help") {
+    usage(args.empty() ? err : out);
+    return args.empty() ? 1 : 0;
+  }
+  try {
+    std::vector<double> alts;
+    for (const auto& a : args) {
+      const ParameterDefinition d = parseParameterDefinition(a, {});
+      if (d.name != "alt" && d.name != "rho" && d.name != "spress")
+        throw Error("unknown option " + d.name + " (alt, rho or spress)");
+      if (d.rhs != ParameterDefinition::Rhs::Value && d.rhs != ParameterDefinition::Rhs::Values)
+        throw Error(d.name + " needs a value, a list (a,b,...) or a range (a to b by c)");
+      for (const auto& v : d.values) {
+        if (v.imag() != 0.0) throw Error(d.name + " must be real");
+        if (d.name == "alt") alts.push_back(v.real());
+        else if (d.name == "rho") alts.push_back(atmos::altitudeFromDensity(v.real()).real());
+        else alts.push_back(atmos::altitudeFromPressure(v.real()).real());
+      }
+    }
+    std::vector<atmos::State> states;
+    for (double z : alts) states.push_back(atmos::at(z));  // validates before printing
+    const bool table = alts.size() > 1;
+    if (table) {
+      out << "U.S. Standard Atmosphere 1976\n";
+      out << "     alt         temp        spress        spress           rho           rho"
+             "        vsound        vsound\n";
+      out << "      ft            K     lbf/in^2      lbf/ft^2  lbf-s^2/in^4      slug/ft^3"
+             "        in/sec         knots\n";
+    }
+    for (std::size_t i = 0; i < alts.size(); ++i) {
+      const double t = states[i].temperature.real(), p = states[i].pressure.real(),
+                   r = states[i].density.real(), a = states[i].sonic.real();
+      if (table) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "%9.1f %12.4f %13.6e %13.6e %13.6e %13.6e %13.6f %13.6f\n", alts[i], t, p,
+                      p * 144.0, r, r * 20736.0, a, a * kKpips);
+        out << buf;
+      } else {
+        out << "U.S. Standard Atmosphere 1976, altitude " << formatNumber(alts[i]) << " ft\n";
+        out << line("  temperature     %14.6f K             %14.6f K\n", t, t, 0, 0, 0);
+        out << line("  static pressure %14.7e lbf/in^2      %14.7e lbf/ft^2\n", p, p * 144.0, 0, 0, 0);
+        out << line("  density         %14.7e lbf-s^2/in^4  %14.7e slug/ft^3\n", r, r * 20736.0, 0, 0, 0);
+        out << line("  sonic velocity  %14.6f in/sec        %14.6f knots\n", a, a * kKpips, 0, 0, 0);
+      }
+    }
+    return 0;
+  } catch (const Error& e) {
+    err << "apex atmos: " << e.what() << "\n";
+    usage(err);
+    return 1;
+  }
+}
+
+}  // namespace flaps::parameters

@@ -1,0 +1,80 @@
+// `apex atmos` (atmosMain): one altitude, a table, inverse look-ups, bad input.
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "flaps/parameters/atmos_cli.h"
+#include "flaps/parameters/atmosphere.h"
+
+using namespace flaps::parameters;
+
+namespace {
+int run(std::vector<std::string> args, std::string& out, std::string& err) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  std::ostringstream o, e;
+  const int rc = atmosMain(static_cast<int>(argv.size()), argv.data(), o, e);
+  out = o.str();
+  err = e.str();
+  return rc;
+}
+double numberAfter(const std::string& s, const std::string& key) {
+  const std::size_t k = s.find(key);
+  EXPECT_NE(k, std::string::npos) << key;
+  return std::stod(s.substr(k + key.size()));
+}
+}  // namespace
+
+TEST(AtmosCli, OneAltitude) {
+  std::string out, err;
+  ASSERT_EQ(run({"apex", "atmos", "alt=35000"}, out, err), 0) << err;
+  const auto s = atmos::at(35000.0);
+  EXPECT_NEAR(numberAfter(out, "temperature"), s.temperature.real(), 1e-5);
+  EXPECT_NEAR(numberAfter(out, "static pressure") / s.pressure.real(), 1.0, 1e-6);
+  EXPECT_NEAR(numberAfter(out, "density") / s.density.real(), 1.0, 1e-6);
+  EXPECT_NEAR(numberAfter(out, "sonic velocity"), s.sonic.real(), 1e-5);
+  // External units on the same lines.
+  EXPECT_NE(out.find("lbf/ft^2"), std::string::npos);
+  EXPECT_NE(out.find("slug/ft^3"), std::string::npos);
+  EXPECT_NE(out.find("knots"), std::string::npos);
+  const std::size_t knots = out.find("in/sec");
+  ASSERT_NE(knots, std::string::npos);
+  EXPECT_NEAR(std::stod(out.substr(knots + 6)), s.sonic.real() * 3600.0 / (12.0 * 6076.11549), 1e-5);
+}
+
+TEST(AtmosCli, TableOfAltitudes) {
+  std::string out, err;
+  ASSERT_EQ(run({"atmos", "alt=(0 to 50000 by 5000)"}, out, err), 0) << err;
+  std::istringstream in(out);
+  std::string line;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    double alt, t;
+    if (ls >> alt >> t) {
+      EXPECT_DOUBLE_EQ(alt, 5000.0 * rows);
+      EXPECT_NEAR(t, atmos::temperature(alt).real(), 1e-4);
+      ++rows;
+    }
+  }
+  EXPECT_EQ(rows, 11);
+}
+
+TEST(AtmosCli, InverseAndErrors) {
+  std::string out, err;
+  const double rho = atmos::density(20000.0).real();
+  std::ostringstream arg;
+  arg.precision(17);
+  arg << "rho=" << rho;
+  ASSERT_EQ(run({"atmos", arg.str()}, out, err), 0) << err;
+  EXPECT_NE(out.find("altitude 2000"), std::string::npos) << out;  // 20000 to the digits printed
+  EXPECT_EQ(run({"atmos", "alt=900000"}, out, err), 1);
+  EXPECT_NE(err.find("outside the model"), std::string::npos) << err;
+  EXPECT_EQ(run({"atmos", "height=3"}, out, err), 1);
+  EXPECT_EQ(run({"atmos", "alt=abc"}, out, err), 1);
+  EXPECT_EQ(run({"atmos"}, out, err), 1);
+  EXPECT_NE(err.find("usage"), std::string::npos);
+  EXPECT_EQ(run({"atmos", "-h"}, out, err), 0);
+}
