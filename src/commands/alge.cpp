@@ -158,7 +158,16 @@ void AlgeCommand::run(const lang::CommandCall& call, Context& ctx) {
   for (const lang::Option& o : call.options) {
     if (o.form != lang::Option::Form::Keyword || !o.value)
       lang::fail(o, "alge options are equations 'name = expression'");
-    ae::Equation eq = ae::parseEquation(equationText(o), o.loc);
+    std::string text = equationText(o);
+    // The option as written still holds its $VAR references: expand them now
+    // (an undefined variable stays and is reported by the parser).
+    if (text.find('$') != std::string::npos) {
+      lang::Value raw;
+      raw.text = text;
+      raw.loc = o.loc;
+      text = lang::text(raw);
+    }
+    ae::Equation eq = ae::parseEquation(text, o.loc);
     DatabaseScope scope(database, temps);
     ae::resolve(eq, scope);
 

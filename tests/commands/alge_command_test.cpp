@@ -385,3 +385,14 @@ TEST(AlgeCommand, DeckFunctionsReadMatrices) {
   EXPECT_THROW(call("element", {std::string("z"), int64_t{3}, int64_t{1}}), Error);
   EXPECT_THROW(call("matrixNorm", {std::string("nothere")}), Error);
 }
+
+TEST(AlgeCommand, EnvironmentVariablesInEquations) {
+  Job job;
+  job.put("b", MatrixXd::Ones(2, 2));
+  ::setenv("FLAPS_ALGE_TEST_SCALE", "4", 1);
+  job.run("alge", " a = $FLAPS_ALGE_TEST_SCALE*b ");
+  EXPECT_EQ(job.get("a").real()(1, 1), 4.0);
+  job.run("alge", " a = '$FLAPS_ALGE_TEST_SCALE*b' ");
+  EXPECT_EQ(job.get("a").real()(0, 1), 4.0);
+  ::unsetenv("FLAPS_ALGE_TEST_SCALE");
+}
