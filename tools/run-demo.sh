@@ -4,7 +4,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/tools/setup.sh"
-deck=${1:-alge1}
+deck=${1:-typsec}
 work="$root/build/demo/$deck.d"
 mkdir -p "$work"
 cd "$work"

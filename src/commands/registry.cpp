@@ -9,11 +9,16 @@
 #include "commands/import.h"
 #include "commands/merge.h"
 #include "commands/output.h"
+#include "commands/param.h"
 #include "commands/print.h"
 #include "commands/purge.h"
 #include "commands/rename.h"
 #include "commands/restore.h"
 #include "commands/save.h"
+#include "commands/stab.h"
+#include "commands/vis.h"
+#include "flaps/parameterizations/parameterized.h"
+#include "flaps/solutions/solution.h"
 
 namespace flaps::commands {
 
@@ -25,11 +30,19 @@ void registerAllCommands(Registry& registry) {
   registry.add(std::make_unique<ImportCommand>());
   registry.add(std::make_unique<MergeCommand>());
   registry.add(std::make_unique<OutputCommand>());
+  registry.add(std::make_unique<ParamCommand>());
   registry.add(std::make_unique<PrintCommand>());
   registry.add(std::make_unique<PurgeCommand>());
   registry.add(std::make_unique<RenameCommand>());
   registry.add(std::make_unique<RestoreCommand>());
   registry.add(std::make_unique<SaveCommand>());
+  registry.add(std::make_unique<StabCommand>());
+  registry.add(std::make_unique<VisCommand>());
+
+  // Object kinds that libraries above the database add (restore needs their readers).
+  parameterizations::registerParameterizedKinds();
+  solutions::registerSolutionKinds();
+  registerStabFunctions();
 }
 
 }  // namespace flaps::commands

@@ -1,0 +1,839 @@
+// stab: see stab.h and docs/stab.md.
+#include "commands/stab.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "flaps/core/error.h"
+#include "flaps/formats/esa.h"
+#include "flaps/language/interpreter.h"
+#include "flaps/parameterizations/parameterized.h"
+#include "flaps/parameters/definition.h"
+#include "flaps/parameters/table.h"
+#include "flaps/solutions/solution.h"
+#include "flaps/solvers/flutter_tracker.h"
+#include "flaps/solvers/startpoints.h"
+
+namespace flaps::commands {
+
+namespace {
+
+using parameters::Ad;
+using parameters::ParameterDefinition;
+using parameters::ParameterTable;
+using parameters::ParamState;
+using Eigen::MatrixXcd;
+using cplx = std::complex<double>;
+
+// The matrix slots of eq. 10.1, in the order they are assembled.
+enum Slot { kMass, kStif, kGyro, kVdamp, kGaf, kControls, kSlots };
+const char* const kSlotOption[kSlots] = {"mass", "stif", "gyro", "vdamp", "gaf", "controls"};
+
+// A matrix of the flutter equation: constant or parameterized.
+struct Term {
+  std::string id;
+  MatrixXcd constant;  // full set
+  std::shared_ptr<const parameterizations::ParameterizedMatrix> param;
+  bool present() const { return param || constant.size() > 0; }
+};
+
+MatrixXcd reduce(const MatrixXcd& m, const std::vector<int>& keep) {
+  MatrixXcd r(keep.size(), keep.size());
+  for (size_t i = 0; i < keep.size(); ++i)
+    for (size_t j = 0; j < keep.size(); ++j) r(i, j) = m(keep[i], keep[j]);
+  return r;
+}
+
+// D(actives) of eq. 10.1 with exact derivatives: the parameter table supplies
+// s, dpress, sdamp and every parameter the matrices depend on, each with its
+// gradient with respect to the actives (automatic differentiation), and the
+// parameterized matrices supply their derivatives through the chain rule.
+class StabMatrix : public solvers::DynamicMatrix {
+ public:
+  StabMatrix(ParameterTable table, std::vector<std::string> actives, std::array<Term, kSlots> terms,
+             std::vector<int> keep, int fullOrder, int nrbm, std::vector<std::string> required)
+      : table_(std::move(table)),
+        actives_(std::move(actives)),
+        terms_(std::move(terms)),
+        keep_(std::move(keep)),
+        full_(fullOrder),
+        nrbm_(nrbm),
+        required_(std::move(required)) {}
+
+  int order() const override { return static_cast<int>(keep_.size()); }
+  std::unique_ptr<solvers::DynamicMatrix> clone() const override {
+    return std::make_unique<StabMatrix>(*this);
+  }
+
+  // Sets the actives (internal units) and evaluates every parameter.
+  void setActives(const Eigen::VectorXd& a) {
+    for (size_t j = 0; j < actives_.size(); ++j)
+      table_.setInternalValue(actives_[j], a(static_cast<Eigen::Index>(j)));
+    table_.evaluate(required_);
+  }
+  const ParameterTable& table() const { return table_; }
+  ParameterTable& table() { return table_; }
+
+  // The matrix of one slot at the current parameters, reduced, with its derivatives.
+  void term(int slot, MatrixXcd& v, std::vector<MatrixXcd>& d) const {
+    const Term& t = terms_[slot];
+    const size_t na = actives_.size();
+    const int n = order();
+    d.assign(na, MatrixXcd());
+    if (!t.present()) {
+      v = MatrixXcd::Zero(n, n);
+      for (auto& m : d) m = MatrixXcd::Zero(n, n);
+      return;
+    }
+    MatrixXcd full;
+    std::vector<MatrixXcd> dfull;
+    if (t.param) {
+      auto r = t.param->evaluate(table_);
+      full = std::move(r.value);
+      dfull = std::move(r.dActive);
+    } else {
+      full = t.constant;
+      dfull.assign(na, MatrixXcd::Zero(full.rows(), full.cols()));
+    }
+    if (full.rows() != full_ || full.cols() != full_)
+      throw Error(std::string("stab: ") + kSlotOption[slot] + " matrix '" + t.id + "' is " +
+                  std::to_string(full.rows()) + " by " + std::to_string(full.cols()) +
+                  ", the mass matrix is " + std::to_string(full_) + " by " + std::to_string(full_));
+    if (slot == kStif && nrbm_ > 0) {
+      // 10.10.3 nrbm: rigid-body rows and columns of the stiffness should be zero.
+      full.topRows(nrbm_).setZero();
+      full.leftCols(nrbm_).setZero();
+      for (auto& m : dfull) {
+        m.topRows(nrbm_).setZero();
+        m.leftCols(nrbm_).setZero();
+      }
+    }
+    v = reduce(full, keep_);
+    for (size_t j = 0; j < na; ++j) d[j] = reduce(dfull[j], keep_);
+  }
+
+  void evaluate(const Eigen::VectorXd& a, MatrixXcd& D, std::vector<MatrixXcd>& dD) override {
+    setActives(a);
+    const size_t na = actives_.size();
+    const Ad s = table_.ad("s");
+    const Ad dp = table_.ad("dpress");
+    const Ad sd = table_.ad("sdamp");
+    const cplx i1(0.0, 1.0);
+    MatrixXcd M, K, G, V, Q, T;
+    std::vector<MatrixXcd> dM, dK, dG, dV, dQ, dT;
+    term(kMass, M, dM);
+    term(kStif, K, dK);
+    term(kGyro, G, dG);
+    term(kVdamp, V, dV);
+    term(kGaf, Q, dQ);
+    term(kControls, T, dT);
+    const MatrixXcd C = G + V;
+    const cplx sv = s.value(), dpv = dp.value(), kf = 1.0 + i1 * sd.value();
+    D = sv * sv * M + sv * C + kf * K - dpv * Q + T;
+    dD.resize(na);
+    for (size_t j = 0; j < na; ++j) {
+      const cplx sj = s.d(j), dpj = dp.d(j), sdj = sd.d(j);
+      dD[j] = (2.0 * sv * sj) * M + (sv * sv) * dM[j] + sj * C + sv * (dG[j] + dV[j]) +
+              (i1 * sdj) * K + kf * dK[j] - dpj * Q - dpv * dQ[j] + dT[j];
+    }
+  }
+
+  // The quadratic-eigenproblem coefficients at the current actives, with the
+  // aerodynamic and control terms frozen (start-point guesses, 7.3).
+  void quadratic(const Eigen::VectorXd& a, MatrixXcd& M, MatrixXcd& C, MatrixXcd& K) {
+    setActives(a);
+    std::vector<MatrixXcd> d;
+    MatrixXcd G, V, Kstif, Q, T;
+    term(kMass, M, d);
+    term(kGyro, G, d);
+    term(kVdamp, V, d);
+    term(kStif, Kstif, d);
+    term(kGaf, Q, d);
+    term(kControls, T, d);
+    C = G + V;
+    const cplx kf = 1.0 + cplx(0.0, 1.0) * table_.ad("sdamp").value();
+    K = kf * Kstif - table_.ad("dpress").value() * Q + T;
+  }
+
+  Eigen::VectorXcd expand(const Eigen::VectorXcd& q) const {
+    Eigen::VectorXcd full = Eigen::VectorXcd::Zero(full_);
+    for (size_t i = 0; i < keep_.size(); ++i) full(keep_[i]) = q(static_cast<Eigen::Index>(i));
+    return full;
+  }
+
+ private:
+  ParameterTable table_;
+  std::vector<std::string> actives_;
+  std::array<Term, kSlots> terms_;
+  std::vector<int> keep_;
+  int full_;
+  int nrbm_;
+  std::vector<std::string> required_;
+};
+
+const std::vector<std::string> kVelocityLike = {"vtas", "veas", "vcas", "dpress", "cdpress", "mach", "rho", "alt"};
+
+int indexOf(const std::vector<std::string>& v, const std::string& s) {
+  auto it = std::find(v.begin(), v.end(), s);
+  return it == v.end() ? -1 : static_cast<int>(it - v.begin());
+}
+
+std::string fmt(double v, int sig = 6) {
+  std::ostringstream o;
+  o << std::setprecision(sig) << v;
+  return o.str();
+}
+
+// A parameter definition from an option, with the option's location on error.
+ParameterDefinition definitionOf(const lang::Option& o) {
+  std::string text = o.rawText;
+  if (text.empty()) {
+    text = o.key.text;
+    if (o.value) text += "=" + lang::text(*o.value);
+  }
+  return parameters::parseParameterDefinition(text, o.loc);
+}
+
+// Limits (internal units) from definitions such as vtas[200:300] or veas=10.
+struct Window {
+  std::string name;
+  double lower = -1e300, upper = 1e300;
+};
+
+Window windowOf(const ParameterDefinition& d, const ParameterTable& table) {
+  Window w;
+  w.name = d.name;
+  const double f = table.get(d.name).factor();
+  if (d.hasLimits) {
+    if (d.min) w.lower = *d.min / f;
+    if (d.max) w.upper = *d.max / f;
+  }
+  if (d.rhs == ParameterDefinition::Rhs::Value && !d.values.empty()) w.lower = w.upper = d.values[0].real() / f;
+  return w;
+}
+
+std::string unitsOf(const parameters::Parameter& p) {
+  return p.conversion ? p.conversion->external : std::string();
+}
+
+// All combinations of the multiple-valued fixed parameters (cuts, 7.3.1).
+std::vector<std::vector<int>> cutCombinations(const std::vector<std::pair<std::string, int>>& multi) {
+  std::vector<std::vector<int>> out(1);
+  for (const auto& [name, count] : multi) {
+    std::vector<std::vector<int>> next;
+    for (const auto& c : out)
+      for (int k = 0; k < count; ++k) {
+        auto e = c;
+        e.push_back(k);
+        next.push_back(std::move(e));
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<lang::OptionInfo> StabCommand::options() const {
+  return {{"id", "solution identifier"},
+          {"source", "id of an earlier solution to start from"},
+          {"active", "the three active parameters"},
+          {"derived", "parameters to derive although the source fixed them"},
+          {"optimize", "parameter to optimize (continuation optimization)"},
+          {"mass", "mass matrix M"},
+          {"stif", "stiffness matrix K"},
+          {"gyro", "gyroscopic matrix G"},
+          {"vdamp", "viscous damping matrix V"},
+          {"gaf", "generalized aerodynamic matrix Q(p, mach)"},
+          {"controls", "control-law matrix T"},
+          {"aeromod", "aerodynamic modification: nastran or gmethod"},
+          {"eset", "rows and columns to remove"},
+          {"rset", "rows and columns to retain"},
+          {"startregion", "region where start points are sought"},
+          {"modes", "aeroelastic modes to track (by increasing frequency)"},
+          {"print", "parameters to print; full, nogc, matrices"},
+          {"target", "parameter values where results are located and printed"},
+          {"goal", "parameter minima or maxima that should be reached"},
+          {"plot", "parameters written to the plot file"},
+          {"plotfile", "ESA plot file name"},
+          {"append", "append to an existing plot file"},
+          {"nosplit", "all cuts in one plot file"},
+          {"continuecuts", "continue cut numbering of existing plot files"},
+          {"energy", "summarize energies instead of generalized coordinates"},
+          {"nrbm", "number of rigid-body modes"},
+          {"minstep", "minimum number of steps per mode"},
+          {"maxstep", "maximum number of steps per mode"},
+          {"threads", "number of modes traced at once"}};
+}
+
+void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
+  auto started = std::chrono::steady_clock::now();
+  if (!ctx.parameters) throw Error("stab: the job has no parameter table");
+  ParameterTable& jobTable = *ctx.parameters;
+  std::ostream& out = *ctx.out;
+  lang::OptionReader opts(call, options());
+
+  for (const char* unsupported : {"source", "optimize", "aeromod", "derived", "energy"}) {
+    if (const auto* o = opts.find(unsupported))
+      lang::fail(*o, std::string("stab option '") + unsupported +
+                         "' is not available yet in this release (see docs/stab.md)");
+  }
+
+  // --- parameters: definitions first, so actives can refer to new parameters.
+  std::vector<ParameterDefinition> targetDefs, regionDefs;
+  struct Goal {
+    std::string name;
+    bool max = true;
+  };
+  std::vector<Goal> goalDefs;
+  if (const auto* o = opts.find("goal")) {
+    const auto& sub = o->key.options.empty() && o->value ? o->value->options : o->key.options;
+    for (const auto& g : sub) {
+      std::string v = g.value ? lang::text(*g.value) : std::string();
+      if (v != "max" && v != "min") lang::fail(g, "goal options have the form name=max or name=min");
+      goalDefs.push_back({g.key.text, v == "max"});
+    }
+  }
+  auto subDefinitions = [&](const char* key, std::vector<ParameterDefinition>& defs) {
+    if (const auto* o = opts.find(key)) {
+      const auto& sub = o->key.options.empty() && o->value ? o->value->options : o->key.options;
+      for (const auto& s : sub) defs.push_back(definitionOf(s));
+    }
+  };
+  subDefinitions("target", targetDefs);
+  subDefinitions("startregion", regionDefs);
+
+  const std::string idOpt = opts.getString("id", "");
+  std::vector<std::string> actives = opts.getStringList("active");
+  const std::vector<std::string> printList = opts.getStringList("print");
+  const std::vector<std::string> plotList = opts.getStringList("plot");
+  const std::string plotfileOpt = opts.getString("plotfile", "");
+  const bool append = opts.getFlag("append");
+  const bool nosplit = opts.getFlag("nosplit");
+  const bool continuecuts = opts.getFlag("continuecuts");
+  if (nosplit && continuecuts) lang::fail(*opts.find("nosplit"), "nosplit and continuecuts are mutually exclusive");
+  const int nrbm = static_cast<int>(opts.getInt("nrbm", 0));
+  const int minstep = static_cast<int>(opts.getInt("minstep", 50));
+  const int maxstep = static_cast<int>(opts.getInt("maxstep", 1000));
+  const std::vector<int64_t> modesOpt = opts.getIntList("modes");
+  const std::vector<int64_t> rset = opts.getIntList("rset");
+  const std::vector<int64_t> eset = opts.getIntList("eset");
+  int threads = static_cast<int>(opts.getInt("threads", std::max(1u, std::thread::hardware_concurrency())));
+
+  std::array<Term, kSlots> terms;
+  std::map<std::string, std::string> matrixIds;
+  for (int slot = 0; slot < kSlots; ++slot) {
+    const auto* o = opts.find(kSlotOption[slot]);
+    if (!o || !o->value) continue;
+    Term& t = terms[slot];
+    auto entry = ctx.database.fetchOne(lang::text(*o->value), o->value->loc);
+    t.id = entry.id.str();
+    matrixIds[kSlotOption[slot]] = t.id;
+    if (auto pm = std::dynamic_pointer_cast<const parameterizations::ParameterizedMatrix>(entry.object)) {
+      t.param = pm;
+    } else if (auto m = std::dynamic_pointer_cast<const db::Matrix>(entry.object)) {
+      t.constant = m->asComplex();
+      if (t.constant.rows() != t.constant.cols())
+        lang::fail(*o->value, "matrix '" + t.id + "' is not square (" + std::to_string(t.constant.rows()) +
+                                  " by " + std::to_string(t.constant.cols()) + ")");
+    } else {
+      lang::fail(*o->value, "'" + t.id + "' is a " + entry.object->kind() + ", not a matrix");
+    }
+  }
+  if (!terms[kMass].present()) throw Error("stab: the mass option is required", call.loc);
+  if (!terms[kStif].present()) throw Error("stab: the stif option is required", call.loc);
+
+  // Every other option is a parameter definition (5.1): fixed values, limits, equations.
+  const auto known = options();
+  std::vector<std::string> knownNames;
+  for (const auto& k : known) knownNames.push_back(k.name);
+  for (const auto* o : opts.unused()) {
+    if (o->form == lang::Option::Form::Element) lang::fail(*o, "element options do not apply to stab");
+    std::string key = o->key.text;
+    if (o->form == lang::Option::Form::Keyword && !jobTable.contains(key)) {
+      std::string near = nearestName(key, knownNames);
+      if (!near.empty()) lang::fail(*o, "unknown option '" + key + "' for stab; did you mean '" + near + "'?");
+    }
+    try {
+      jobTable.define(definitionOf(*o));
+    } catch (Error& e) {
+      e.at(o->loc);
+      throw;
+    }
+    opts.markUsed(o);
+  }
+
+  if (actives.size() != 3)
+    throw Error("stab needs exactly three active parameters (active=(vtas, freq, growth) for example); got " +
+                    std::to_string(actives.size()),
+                call.loc);
+  for (const auto& a : actives) jobTable.get(a);
+  jobTable.setActive(actives);
+  const int vi = [&] {
+    for (const auto& v : kVelocityLike)
+      if (int k = indexOf(actives, v); k >= 0) return k;
+    return -1;
+  }();
+  const int fi = indexOf(actives, "freq");
+  int gi = indexOf(actives, "growth");
+  const bool sigmaActive = gi < 0 && indexOf(actives, "sigma") >= 0;
+  if (sigmaActive) gi = indexOf(actives, "sigma");
+  if (vi < 0 || fi < 0 || gi < 0)
+    throw Error("stab without source= traces neutral-stability curves: the actives must be a velocity-like "
+                "parameter (vtas, veas, vcas, dpress, mach, alt), freq, and growth or sigma",
+                call.loc);
+
+  const std::string id = idOpt.empty() ? actives[0] + "-" + actives[1] + "-" + actives[2] : idOpt;
+
+  // --- rows and columns retained (full-set numbering is kept in all output).
+  const int full = static_cast<int>(terms[kMass].param ? terms[kMass].param->rows() : terms[kMass].constant.rows());
+  std::vector<int> keep;
+  if (!rset.empty()) {
+    for (auto r : rset) {
+      if (r < 1 || r > full) lang::fail(*opts.find("rset"), "rset entry " + std::to_string(r) + " is outside 1.." + std::to_string(full));
+      keep.push_back(static_cast<int>(r - 1));
+    }
+  } else {
+    for (int i = 0; i < full; ++i) keep.push_back(i);
+  }
+  for (auto e : eset) {
+    if (e < 1 || e > full) lang::fail(*opts.find("eset"), "eset entry " + std::to_string(e) + " is outside 1.." + std::to_string(full));
+    keep.erase(std::remove(keep.begin(), keep.end(), static_cast<int>(e - 1)), keep.end());
+  }
+  if (keep.empty()) throw Error("stab: rset/eset leave no degrees of freedom", call.loc);
+
+  // Parameters the matrices need, besides s, dpress and sdamp.
+  std::vector<std::string> required = {"s", "dpress", "sdamp"};
+  for (const auto& t : terms)
+    if (t.param)
+      for (const auto& n : t.param->dependsOn())
+        if (std::find(required.begin(), required.end(), n) == required.end()) required.push_back(n);
+
+  // --- limits of the actives (internal units).
+  auto limits = [&](const std::string& name) {
+    const auto& p = jobTable.get(name);
+    const double f = p.factor();
+    Window w;
+    w.name = name;
+    if (p.min) w.lower = *p.min / f;
+    if (p.max) w.upper = *p.max / f;
+    return w;
+  };
+  Window vlim = limits(actives[vi]);
+  Window flim = limits(actives[fi]);
+  if (vlim.lower <= -1e299 || vlim.upper >= 1e299)
+    throw Error("stab: give limits for " + actives[vi] + ", e.g. " + actives[vi] + "[0:500]", call.loc);
+  Window region = flim;
+  for (const auto& d : regionDefs) {
+    Window w = windowOf(d, jobTable);
+    if (d.name == actives[fi]) region = w;
+    else if (d.name == actives[vi]) vlim.lower = w.lower;
+    else
+      throw Error("startregion: only " + actives[vi] + " and " + actives[fi] + " limits are used for start points",
+                  d.where);
+  }
+
+  // Targets: target{ growth=(0,0.03), vtas[200:300] }.
+  std::vector<solvers::FlutterTarget> targets;
+  {
+    std::vector<solvers::ContinuationBound> window;
+    std::vector<std::pair<int, double>> values;
+    for (const auto& d : targetDefs) {
+      int a = indexOf(actives, d.name);
+      if (a < 0) throw Error("target parameter '" + d.name + "' must be one of the actives", d.where);
+      const double f = jobTable.get(d.name).factor();
+      if (d.rhs == ParameterDefinition::Rhs::Value || d.rhs == ParameterDefinition::Rhs::Values) {
+        for (const auto& v : d.values) values.push_back({a, v.real() / f});
+      } else {
+        Window w = windowOf(d, jobTable);
+        window.push_back({a, w.lower, w.upper});
+      }
+    }
+    for (const auto& [a, v] : values) targets.push_back({a, v, window});
+  }
+
+  // --- cuts.
+  std::vector<std::pair<std::string, int>> multi;
+  for (const auto& n : jobTable.names()) {
+    const auto& p = jobTable.get(n);
+    if (p.state == ParamState::MultiFixed) multi.push_back({n, static_cast<int>(p.values.size())});
+  }
+  const auto cuts = cutCombinations(multi);
+
+  auto solution = std::make_shared<solutions::Solution>();
+  solution->id = id;
+  solution->settings.matrices = matrixIds;
+  solution->settings.rset = rset;
+  solution->settings.eset = eset;
+  solution->settings.actives = actives;
+  solution->settings.nrbm = nrbm;
+
+  std::vector<formats::EsaCurve> esaCurves;  // of the current plot file
+  std::string plotBase = plotfileOpt.empty() ? id : plotfileOpt;
+  if (plotBase.size() > 4 && plotBase.substr(plotBase.size() - 4) == ".esa") plotBase.resize(plotBase.size() - 4);
+  int cutOffset = 0;
+  if (continuecuts) {
+    namespace fs = std::filesystem;
+    for (const auto& e : fs::directory_iterator(fs::current_path())) {
+      std::string f = e.path().filename().string();
+      if (f.rfind(plotBase + ".", 0) == 0 && f.size() > plotBase.size() + 5 && f.substr(f.size() - 4) == ".esa") {
+        std::string mid = f.substr(plotBase.size() + 1, f.size() - plotBase.size() - 5);
+        if (!mid.empty() && std::all_of(mid.begin(), mid.end(), ::isdigit)) cutOffset = std::max(cutOffset, std::stoi(mid));
+      }
+    }
+  }
+  const bool split = !multi.empty() && !nosplit;
+  auto plotName = [&](int cut) {
+    return split ? plotBase + "." + std::to_string(cut + cutOffset) + ".esa" : plotBase + ".esa";
+  };
+  auto writePlot = [&](const std::string& path, std::vector<formats::EsaCurve> curves, bool appendTo) {
+    if (appendTo && std::filesystem::exists(path)) {
+      auto old = formats::readEsa(path);
+      old.insert(old.end(), curves.begin(), curves.end());
+      curves = std::move(old);
+    }
+    formats::writeEsa(path, curves);
+  };
+
+  const bool printFull = std::find(printList.begin(), printList.end(), "full") != printList.end();
+  const bool printGc = std::find(printList.begin(), printList.end(), "nogc") == printList.end();
+  const bool printMatrices = std::find(printList.begin(), printList.end(), "matrices") != printList.end();
+
+  size_t totalTargets = 0;
+  std::vector<std::string> goalMisses;
+  std::map<std::string, double> goalBest;
+
+  for (size_t c = 0; c < cuts.size(); ++c) {
+    const int cutNumber = multi.empty() ? 0 : static_cast<int>(c + 1);
+    for (size_t m = 0; m < multi.size(); ++m) jobTable.selectValue(multi[m].first, cuts[c][m]);
+    if (!multi.empty()) {
+      out << "Cut " << cutNumber << ":";
+      for (const auto& [name, count] : multi) out << " " << name << " = " << fmt(jobTable.get(name).external().real());
+      out << '\n';
+    }
+
+    StabMatrix dm(jobTable, actives, terms, keep, full, nrbm, required);
+
+    // Start points (7.3): the quadratic eigenproblem at the lower velocity limit,
+    // every root inside the frequency start region, corrected on the full D(s).
+    // A zero velocity makes p = s/vtas singular, so start just above it.
+    double v0 = vlim.lower;
+    if (v0 <= 0.0) v0 = vlim.lower + 1e-3 * (vlim.upper - vlim.lower);
+    auto activesAt = [&](double v, double omega, double sigma) {
+      Eigen::VectorXd a(3);
+      a(vi) = v;
+      a(fi) = omega;
+      a(gi) = sigmaActive ? sigma : 2.0 * sigma / omega;
+      return a;
+    };
+    MatrixXcd M, C, K;
+    dm.quadratic(activesAt(v0, std::max(region.lower, 1e-3), 0.0), M, C, K);
+    if (printMatrices) {
+      out << "Mass (reduced):\n" << M << "\nDamping (reduced):\n" << C << "\nStiffness + aero (reduced):\n" << K << '\n';
+    }
+    auto roots = solvers::selectRoots(solvers::quadraticRoots(M, C, K), std::max(region.lower, 0.0), region.upper);
+    solvers::CharacteristicFunction charFn = [&](cplx s, MatrixXcd& D, MatrixXcd& dDs, MatrixXcd& dDw) {
+      const double omega = s.imag(), sigma = s.real();
+      std::vector<MatrixXcd> dD;
+      dm.evaluate(activesAt(v0, omega, sigma), D, dD);
+      if (sigmaActive) {
+        dDs = dD[gi];
+        dDw = dD[fi];
+      } else {
+        dDs = dD[gi] * (2.0 / omega);
+        dDw = dD[fi] - dD[gi] * (2.0 * sigma / (omega * omega));
+      }
+    };
+    std::vector<solvers::FlutterStart> starts;
+    std::vector<double> startFreqs;
+    for (const auto& r : roots) {
+      if (r.s.imag() <= 0.0) continue;
+      auto corr = solvers::correctRoot(charFn, r.s, r.q);
+      if (!corr.converged) {
+        *ctx.err << "stab: warning: start point near " << fmt(r.s.imag() / (2.0 * M_PI))
+                 << " Hz did not converge; skipped\n";
+        continue;
+      }
+      const double w = corr.s.imag();
+      if (w < region.lower || w > region.upper) continue;
+      bool dup = false;
+      for (double f : startFreqs) dup = dup || std::fabs(f - w) <= 1e-6 * std::max(1.0, std::fabs(w));
+      if (dup) continue;
+      startFreqs.push_back(w);
+      starts.push_back({activesAt(v0, w, corr.s.real()), corr.q});
+    }
+    // Modes are numbered by increasing frequency of their start points.
+    std::vector<size_t> order(starts.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return startFreqs[a] < startFreqs[b]; });
+    std::vector<solvers::FlutterStart> chosen;
+    std::vector<int> modeNumbers;
+    for (size_t k = 0; k < order.size(); ++k) {
+      const int mode = static_cast<int>(k + 1);
+      if (!modesOpt.empty() && std::find(modesOpt.begin(), modesOpt.end(), mode) == modesOpt.end()) continue;
+      chosen.push_back(starts[order[k]]);
+      modeNumbers.push_back(mode);
+    }
+    if (chosen.empty()) {
+      *ctx.err << "stab: warning: no start points found in the start region\n";
+    }
+
+    solvers::FlutterTrackOptions topt;
+    topt.velocityIndex = vi;
+    topt.velocityMin = v0;
+    topt.velocityMax = vlim.upper;
+    topt.threads = threads;
+    topt.targets = targets;
+    topt.continuation.maxstep = maxstep;
+    topt.continuation.minstep = minstep;
+    for (int a = 0; a < 3; ++a) {
+      if (a == vi) continue;
+      Window w = limits(actives[a]);
+      if (w.lower > -1e299 || w.upper < 1e299) topt.activeBounds.push_back({a, w.lower, w.upper});
+    }
+    double fscale = 1.0;
+    for (double f : startFreqs) fscale = std::max(fscale, std::fabs(f));
+    topt.scales = Eigen::Vector3d::Ones();
+    topt.scales(vi) = std::max(std::fabs(vlim.upper), std::fabs(vlim.lower));
+    topt.scales(fi) = fscale;
+    topt.continuation.hmax = 0.05;
+    topt.continuation.hinit = 0.01;
+
+    if (ctx.stderrIsTerminal)
+      *ctx.err << "stab: tracking " << chosen.size() << " modes" << (multi.empty() ? "" : " in cut " + std::to_string(cutNumber))
+               << "...\r" << std::flush;
+    auto curves = solvers::trackFlutter(dm, chosen, topt);
+    if (ctx.stderrIsTerminal) *ctx.err << std::string(60, ' ') << "\r" << std::flush;
+
+    // Record every point with every parameter the table can derive.
+    StabMatrix evaluator(dm);
+    std::vector<std::string> columns;
+    for (size_t k = 0; k < curves.size(); ++k) {
+      const auto& fc = curves[k];
+      solutions::SolutionCurve sc;
+      sc.mode = modeNumbers[k];
+      sc.cut = cutNumber;
+      for (const auto& fp : fc.points) {
+        evaluator.setActives(fp.actives);
+        const auto& table = evaluator.table();
+        if (solution->params.empty()) {
+          for (const auto& n : table.names()) {
+            const auto& p = table.get(n);
+            if (!p.determined) continue;
+            if (!plotList.empty() && std::find(plotList.begin(), plotList.end(), n) == plotList.end() &&
+                std::find(actives.begin(), actives.end(), n) == actives.end())
+              continue;
+            solution->params.push_back({n, p.description, unitsOf(p)});
+          }
+        }
+        solutions::SolutionPoint sp;
+        sp.values.resize(static_cast<Eigen::Index>(solution->params.size()));
+        for (size_t j = 0; j < solution->params.size(); ++j) {
+          const auto* p = table.find(solution->params[j].name);
+          sp.values(static_cast<Eigen::Index>(j)) = p && p->determined ? p->external().real() : std::nan("");
+        }
+        sp.gc = evaluator.expand(fp.q);
+        switch (fp.kind) {
+          case solvers::PointKind::Start: sp.kind = solutions::PointKind::Start; break;
+          case solvers::PointKind::Target: sp.kind = solutions::PointKind::Target; break;
+          case solvers::PointKind::LimitPoint: sp.kind = solutions::PointKind::LimitPoint; break;
+          case solvers::PointKind::Bound: sp.kind = solutions::PointKind::Bound; break;
+          default: sp.kind = solutions::PointKind::Regular;
+        }
+        if (sp.kind == solutions::PointKind::Target) {
+          // Keep only targets inside their windows (the tracker lists those in fc.targets).
+          bool inside = false;
+          for (const auto& t : fc.targets) inside = inside || (t.actives - fp.actives).norm() <= 1e-12 * (1.0 + fp.actives.norm());
+          if (inside) sp.targetParam = actives[fp.active];
+          else sp.kind = solutions::PointKind::Regular;
+        }
+        sc.points.push_back(std::move(sp));
+      }
+      // Termination message in external units.
+      {
+        std::ostringstream msg;
+        switch (fc.reason) {
+          case solvers::Termination::Bound: {
+            int a = fc.boundActive >= 0 ? fc.boundActive : vi;
+            const auto& p = jobTable.get(actives[a]);
+            double lastv = fc.points.empty() ? 0.0 : fc.points.back().actives(a) * p.factor();
+            bool atMax = p.max && std::fabs(lastv - *p.max) <= 1e-6 * (1.0 + std::fabs(*p.max));
+            msg << "Finished tracking: " << (atMax ? "max " : "min ") << actives[a] << " (" << fmt(lastv) << ") reached";
+            break;
+          }
+          case solvers::Termination::MaxSteps: msg << "Finished tracking: maxstep (" << maxstep << ") reached"; break;
+          default: msg << "Tracking stopped: " << solvers::terminationName(fc.reason) << (fc.message.empty() ? "" : ": " + fc.message);
+        }
+        sc.termination = msg.str();
+      }
+      solution->curves.push_back(std::move(sc));
+    }
+
+    // Printed summary: first, last and target points (every point with print=full).
+    std::vector<int> printCols;
+    auto addCol = [&](const std::string& n) {
+      int col = solution->column(n);
+      if (col >= 0 && std::find(printCols.begin(), printCols.end(), col) == printCols.end()) printCols.push_back(col);
+    };
+    for (const auto& a : actives) addCol(a);
+    for (const auto& [n, cnt] : multi) addCol(n);
+    for (const auto& n : printList)
+      if (n != "full" && n != "nogc" && n != "matrices") addCol(n);
+    const size_t firstNew = solution->curves.size() - curves.size();
+    for (size_t k = firstNew; k < solution->curves.size(); ++k) {
+      const auto& sc = solution->curves[k];
+      out << "Mode " << sc.mode << (cutNumber ? ", cut " + std::to_string(cutNumber) : "") << ": "
+          << sc.points.size() << " points\n";
+      out << "  " << std::setw(8) << "";
+      for (int col : printCols) {
+        const auto& pc = solution->params[col];
+        out << std::setw(14) << (pc.units.empty() ? pc.name : pc.name + "(" + pc.units + ")");
+      }
+      out << '\n';
+      for (size_t i = 0; i < sc.points.size(); ++i) {
+        const auto& sp = sc.points[i];
+        const bool isTarget = sp.kind == solutions::PointKind::Target;
+        if (!(printFull || i == 0 || i + 1 == sc.points.size() || isTarget)) continue;
+        out << "  " << std::setw(8) << (isTarget ? "target" : i == 0 ? "first" : i + 1 == sc.points.size() ? "last" : "");
+        for (int col : printCols) out << std::setw(14) << fmt(sp.values(col));
+        if (printGc) out << "   " << solutions::gcSummary(sp.gc, ctx.output.pageWidth - 40);
+        out << '\n';
+        if (isTarget) ++totalTargets;
+      }
+      out << "  " << sc.termination << '\n';
+      for (const auto& g : goalDefs) {
+        int col = solution->column(g.name);
+        if (col < 0) continue;
+        for (const auto& sp : sc.points) {
+          double v = sp.values(col);
+          auto it = goalBest.find(g.name);
+          const bool wantMax = g.max;
+          if (it == goalBest.end()) goalBest[g.name] = v;
+          else it->second = wantMax ? std::max(it->second, v) : std::min(it->second, v);
+        }
+      }
+    }
+
+    // Plot files: one per cut unless nosplit.
+    std::vector<formats::EsaCurve> cutCurves;
+    for (size_t k = firstNew; k < solution->curves.size(); ++k) {
+      const auto& sc = solution->curves[k];
+      formats::EsaCurve ec;
+      ec.runid = "mode_" + std::to_string(sc.mode);
+      ec.mode = sc.mode;
+      ec.cut = cutNumber;
+      for (const auto& pc : solution->params) ec.params.push_back({pc.name, pc.description, pc.units});
+      ec.values.resize(static_cast<Eigen::Index>(sc.points.size()), static_cast<Eigen::Index>(solution->params.size()));
+      for (size_t i = 0; i < sc.points.size(); ++i) {
+        ec.values.row(static_cast<Eigen::Index>(i)) = sc.points[i].values.transpose();
+        ec.target.push_back(sc.points[i].kind == solutions::PointKind::Target);
+      }
+      cutCurves.push_back(std::move(ec));
+    }
+    if (split) {
+      writePlot(plotName(static_cast<int>(c + 1)), cutCurves, append);
+      out << "Plot file " << plotName(static_cast<int>(c + 1)) << " written\n";
+    } else {
+      esaCurves.insert(esaCurves.end(), cutCurves.begin(), cutCurves.end());
+    }
+  }
+  if (!split) {
+    writePlot(plotName(0), esaCurves, append);
+    out << "Plot file " << plotName(0) << " written\n";
+  }
+
+  for (const auto& g : goalDefs) {
+    const auto& p = jobTable.get(g.name);
+    const bool wantMax = g.max;
+    double limit = wantMax ? (p.max ? *p.max : 0.0) : (p.min ? *p.min : 0.0);
+    auto it = goalBest.find(g.name);
+    if (it == goalBest.end() || std::fabs(it->second - limit) > 1e-6 * (1.0 + std::fabs(limit)))
+      *ctx.err << "stab: warning: goal " << g.name << "=" << (wantMax ? "max" : "min") << " (" << fmt(limit)
+               << ") was not reached" << (it == goalBest.end() ? "" : "; the extreme reached is " + fmt(it->second))
+               << '\n';
+  }
+
+  out << totalTargets << " target points found\n";
+  ctx.database.put(solutions::solutionId(id), solution);
+  ctx.database.put(solutions::targetId(id), std::make_shared<db::Matrix>(solution->targetMatrix()));
+  if (ctx.output.timer > 0) {
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    *ctx.err << "stab timing: " << solution->curves.size() << " curves in " << fmt(secs, 4) << " s\n";
+  }
+}
+
+namespace {
+
+const solutions::Solution& solutionFor(const lang::FunctionCall& c) {
+  auto* const* ctx = std::any_cast<Context*>(&c.host);
+  if (!ctx || !*ctx) throw Error(c.name + ": no job database is available here", c.loc);
+  try {
+    static thread_local std::shared_ptr<solutions::Solution> keep;
+    keep = solutions::findSolution((*ctx)->database, c.string(0));
+    return *keep;
+  } catch (Error& e) {
+    throw Error(c.name + ": " + e.what(), c.loc);
+  }
+}
+
+// Values agree to nsig significant figures when they differ by at most half a
+// unit in the nsig-th figure of the larger: |a - b| <= 5 10^-nsig max(|a|, |b|).
+bool agree(double a, double b, int64_t nsig) {
+  return std::fabs(a - b) <= 5.0 * std::pow(10.0, -static_cast<double>(nsig)) * std::max(std::fabs(a), std::fabs(b));
+}
+
+}  // namespace
+
+void registerStabFunctions() {
+  auto& reg = lang::FunctionRegistry::instance();
+  // targetValues(id, tparam, param): the param values (external units, ascending)
+  // of the targets of tparam in solution id (decisions.md).
+  reg.add("targetValues", [](const lang::FunctionCall& c) -> lang::RtValue {
+    c.arity(3);
+    const auto& sol = solutionFor(c);
+    try {
+      return sol.targetValues(c.string(1), c.string(2));
+    } catch (Error& e) {
+      throw Error(c.name + ": " + e.what(), c.loc);
+    }
+  });
+  // checkTarget(id, tparam, param, values, nsig): true when the sorted target
+  // values match `values` one for one to nsig significant figures; prints each
+  // comparison (decisions.md).
+  reg.add("checkTarget", [](const lang::FunctionCall& c) -> lang::RtValue {
+    c.arity(5);
+    const auto& sol = solutionFor(c);
+    std::vector<double> got;
+    try {
+      got = sol.targetValues(c.string(1), c.string(2));
+    } catch (Error& e) {
+      throw Error(c.name + ": " + e.what(), c.loc);
+    }
+    std::vector<double> want = c.realVector(3);
+    std::sort(want.begin(), want.end());
+    const int64_t nsig = c.integer(4);
+    std::ostream& out = c.out ? *c.out : std::cout;
+    bool ok = got.size() == want.size();
+    out << "checkTarget " << c.string(0) << ": " << c.string(2) << " at " << c.string(1) << " targets, "
+        << got.size() << " found, " << want.size() << " expected (" << nsig << " significant figures)\n";
+    for (size_t i = 0; i < std::max(got.size(), want.size()); ++i) {
+      std::string g = i < got.size() ? fmt(got[i], 10) : "-";
+      std::string w = i < want.size() ? fmt(want[i], 10) : "-";
+      bool match = i < got.size() && i < want.size() && agree(got[i], want[i], nsig);
+      ok = ok && match;
+      out << "  " << g << " vs " << w << (match ? "  ok" : "  MISMATCH") << '\n';
+    }
+    return ok;
+  });
+}
+
+}  // namespace flaps::commands

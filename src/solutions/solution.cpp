@@ -1,0 +1,214 @@
+#include "flaps/solutions/solution.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <ostream>
+#include <sstream>
+
+#include "flaps/core/error.h"
+
+namespace flaps::solutions {
+
+int Solution::column(const std::string& name) const {
+  for (size_t i = 0; i < params.size(); ++i)
+    if (params[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<const SolutionPoint*> Solution::targets(const std::string& tparam) const {
+  std::vector<const SolutionPoint*> out;
+  for (const auto& c : curves)
+    for (const auto& p : c.points)
+      if (p.kind == PointKind::Target && (tparam.empty() || p.targetParam == tparam))
+        out.push_back(&p);
+  return out;
+}
+
+std::vector<double> Solution::targetValues(const std::string& tparam, const std::string& param) const {
+  int col = column(param);
+  if (col < 0) throw Error("solution '" + id + "' has no parameter '" + param + "'");
+  std::vector<double> v;
+  for (const auto* p : targets(tparam)) v.push_back(p->values(col));
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+Eigen::MatrixXd Solution::targetMatrix() const {
+  auto t = targets("");
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(t.size()), static_cast<Eigen::Index>(params.size()));
+  for (size_t i = 0; i < t.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = t[i]->values.transpose();
+  return m;
+}
+
+namespace {
+constexpr uint32_t kVersion = 1;
+
+void putVector(xdr::Writer& w, const Eigen::VectorXd& v) { w.putDoubles(v.data(), static_cast<size_t>(v.size())); }
+Eigen::VectorXd getVector(xdr::Reader& r) {
+  auto d = r.getDoubles();
+  return Eigen::Map<Eigen::VectorXd>(d.data(), static_cast<Eigen::Index>(d.size()));
+}
+}  // namespace
+
+void Solution::write(xdr::Writer& w) const {
+  w.putUint32(kVersion);
+  w.putString(id);
+  w.putUint64(params.size());
+  for (const auto& p : params) {
+    w.putString(p.name);
+    w.putString(p.description);
+    w.putString(p.units);
+  }
+  w.putUint64(curves.size());
+  for (const auto& c : curves) {
+    w.putInt32(c.mode);
+    w.putInt32(c.cut);
+    w.putString(c.termination);
+    w.putUint64(c.points.size());
+    for (const auto& p : c.points) {
+      putVector(w, p.values);
+      w.putUint64(static_cast<uint64_t>(p.gc.size()));
+      for (Eigen::Index i = 0; i < p.gc.size(); ++i) w.putComplex(p.gc(i));
+      w.putInt32(static_cast<int32_t>(p.kind));
+      w.putString(p.targetParam);
+    }
+  }
+  w.putUint64(settings.matrices.size());
+  for (const auto& [k, v] : settings.matrices) {
+    w.putString(k);
+    w.putString(v);
+  }
+  w.putInts(settings.rset);
+  w.putInts(settings.eset);
+  w.putStrings(settings.actives);
+  w.putInt32(settings.nrbm);
+  w.putString(settings.aeromod);
+}
+
+std::unique_ptr<db::Object> Solution::read(xdr::Reader& r) {
+  auto s = std::make_unique<Solution>();
+  uint32_t version = r.getUint32();
+  if (version != kVersion) r.fail("unsupported solution record version " + std::to_string(version));
+  s->id = r.getString();
+  size_t np = r.getCount(12);
+  for (size_t i = 0; i < np; ++i) {
+    ParameterColumn c;
+    c.name = r.getString();
+    c.description = r.getString();
+    c.units = r.getString();
+    s->params.push_back(std::move(c));
+  }
+  size_t nc = r.getCount(20);
+  for (size_t i = 0; i < nc; ++i) {
+    SolutionCurve c;
+    c.mode = r.getInt32();
+    c.cut = r.getInt32();
+    c.termination = r.getString();
+    size_t npts = r.getCount(20);
+    for (size_t k = 0; k < npts; ++k) {
+      SolutionPoint p;
+      p.values = getVector(r);
+      if (static_cast<size_t>(p.values.size()) != np) r.fail("solution point with the wrong number of values");
+      size_t ng = r.getCount(16);
+      p.gc.resize(static_cast<Eigen::Index>(ng));
+      for (size_t g = 0; g < ng; ++g) p.gc(static_cast<Eigen::Index>(g)) = r.getComplex();
+      int kind = r.getInt32();
+      if (kind < 0 || kind > 4) r.fail("invalid solution point kind " + std::to_string(kind));
+      p.kind = static_cast<PointKind>(kind);
+      p.targetParam = r.getString();
+      c.points.push_back(std::move(p));
+    }
+    s->curves.push_back(std::move(c));
+  }
+  size_t nm = r.getCount(8);
+  for (size_t i = 0; i < nm; ++i) {
+    std::string k = r.getString();
+    s->settings.matrices[k] = r.getString();
+  }
+  s->settings.rset = r.getInts();
+  s->settings.eset = r.getInts();
+  s->settings.actives = r.getStrings();
+  s->settings.nrbm = r.getInt32();
+  s->settings.aeromod = r.getString();
+  return s;
+}
+
+std::string Solution::describe() const {
+  size_t npts = 0;
+  for (const auto& c : curves) npts += c.points.size();
+  std::ostringstream o;
+  o << "solution " << id << ": " << curves.size() << " curves, " << npts << " points, "
+    << targets("").size() << " targets";
+  return o.str();
+}
+
+bool Solution::print(std::ostream& out, const db::PrintSettings&) const {
+  out << describe() << '\n';
+  for (const auto& c : curves) {
+    out << "  mode " << c.mode;
+    if (c.cut > 0) out << " cut " << c.cut;
+    out << ": " << c.points.size() << " points; " << c.termination << '\n';
+  }
+  return true;
+}
+
+db::MatrixId solutionId(const std::string& id) {
+  db::MatrixId m("solution");
+  m.setAttribute("id", id);
+  return m;
+}
+
+db::MatrixId targetId(const std::string& id) {
+  db::MatrixId m("target");
+  m.setAttribute("id", id);
+  return m;
+}
+
+std::shared_ptr<Solution> findSolution(const db::Database& database, const std::string& id) {
+  auto s = database.getAs<Solution>(solutionId(id));
+  if (s) return s;
+  std::vector<std::string> ids;
+  for (const auto& e : database.entries())
+    if (auto* sol = dynamic_cast<const Solution*>(e.object.get())) ids.push_back(sol->id);
+  std::string msg = "no such solution '" + id + "'";
+  if (ids.empty()) {
+    msg += " (no solutions exist yet)";
+  } else {
+    std::string near = nearestName(id, ids);
+    if (!near.empty()) msg += "; did you mean '" + near + "'?";
+  }
+  throw Error(msg);
+}
+
+void registerSolutionKinds() { db::registerKind("solution", &Solution::read); }
+
+std::string gcSummary(const Eigen::VectorXcd& gc, int width, double floor) {
+  const Eigen::Index n = gc.size();
+  if (n == 0) return "";
+  std::vector<Eigen::Index> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  // Stable: equal magnitudes keep coordinate order, so summaries are reproducible.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return std::abs(gc(a)) > std::abs(gc(b)); });
+  const double big = std::abs(gc(order[0]));
+  std::string line;
+  char buf[64];
+  if (big == 0.0) return "0";
+  if (std::fabs(big - 1.0) > 5e-6) {
+    std::snprintf(buf, sizeof buf, "[%.5g]", big);
+    line += buf;
+  }
+  line += std::to_string(order[0] + 1);
+  for (size_t k = 1; k < order.size(); ++k) {
+    double rel = std::abs(gc(order[k])) / big;
+    if (rel < floor) break;
+    std::snprintf(buf, sizeof buf, " %lld(%.2f)", static_cast<long long>(order[k] + 1), rel);
+    if (static_cast<int>(line.size() + std::char_traits<char>::length(buf)) > width) break;
+    line += buf;
+  }
+  return line;
+}
+
+}  // namespace flaps::solutions
