@@ -64,6 +64,11 @@ bool Parameter::withinLimits() const {
 }
 
 namespace {
+// Built-ins used only when nothing else can be derived: 5.17 takes the
+// incompressible dynamic pressure for the impact pressure, so it must not
+// pre-empt M.22 merely because dpress happens to be known a round earlier.
+bool lastResort(const BuiltinEquation& e) { return e.label.rfind("5.17:", 0) == 0; }
+
 const std::vector<const BuiltinEquation*>& builtinsFor(const std::string& name) {
   static const std::map<std::string, std::vector<const BuiltinEquation*>> index = [] {
     std::map<std::string, std::vector<const BuiltinEquation*>> m;
@@ -266,9 +271,11 @@ SolveReport ParameterTable::solve() const {
     in = p.equation.refs().parameters;
     for (const auto& d : p.equation.refs().derivatives) in.push_back(d.substr(0, d.find('/')));
   };
-  // Equations reading matrices or gc see the matrices at the values of all
-  // other parameters, so they wait until nothing else can be derived.
-  for (int phase = 0; phase < 2; ++phase) {
+  // Phase 0 uses the exact equations; phase 1 adds the last-resort built-ins
+  // (so 5.17 never pre-empts M.22 just because its input is known earlier);
+  // phase 2 adds equations reading matrices or gc, which see the matrices at
+  // the values of all other parameters.
+  for (int phase = 0; phase < 3; ++phase) {
     bool progress = true;
     while (progress) {
       progress = false;
@@ -278,7 +285,7 @@ SolveReport ParameterTable::solve() const {
         const BuiltinEquation* chosenBuiltin = nullptr;
         if (!p.equation.empty()) {
           const auto& r = p.equation.refs();
-          if (phase == 0 && (r.matrices || r.gc)) {
+          if (phase < 2 && (r.matrices || r.gc)) {
             ++it;
             continue;
           }
@@ -289,6 +296,7 @@ SolveReport ParameterTable::solve() const {
           if (ok) chosen = p.equation.text();
         } else {
           for (const BuiltinEquation* e : builtinsFor(p.name)) {
+            if (phase == 0 && lastResort(*e)) continue;
             bool ok = true;
             for (const auto& n : e->inputs) ok = ok && avail.count(n);
             if (ok) {

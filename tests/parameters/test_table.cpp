@@ -586,3 +586,28 @@ TEST(Table, LimitsAreInExternalUnits) {
   t.define("free = -1e30");
   EXPECT_TRUE(t.get("free").withinLimits());
 }
+
+TEST(Table, LastResortEquationNeverPreemptsAnExactOne) {
+  // veas active at fixed altitude: dpress (5.3) is known in the first round, but
+  // vcas must still come from M.22 (via mach), not from the incompressible 5.17.
+  ParameterTable t;
+  t.setFixed("alt", 35000.0);
+  t.setActive({"veas", "freq", "growth"});
+  t.setValue("veas", 278.646766);
+  t.evaluate({"vcas", "vtas"});
+  std::map<std::string, std::string> eq;
+  for (const auto& ch : t.solve().order) eq[ch.name] = ch.equation;
+  EXPECT_EQ(eq["vcas"], "M.22: vcas from mach and spress");
+  EXPECT_NEAR(t.externalValue("vtas").real(), 500.0, 1e-5);
+  EXPECT_NEAR(t.externalValue("vcas").real(), 297.936193, 1e-5);
+  // Only dpress known: 5.17 is what is left.
+  ParameterTable u;
+  u.setActive({"dpress"});
+  u.setValue("dpress", 300.0);
+  u.evaluate({"vcas"});
+  for (const auto& ch : u.solve().order) {
+    if (ch.name == "vcas") {
+      EXPECT_EQ(ch.equation, "5.17: vcas from dpress (incompressible impact pressure)");
+    }
+  }
+}
