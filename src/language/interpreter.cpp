@@ -285,6 +285,7 @@ void Interpreter::checkCommands(const Deck& deck) const {
 }
 
 void Interpreter::run(const Deck& deck) {
+  steps_ = 0;  // the runaway-loop limit applies to each run
   for (const auto& s : deck.statements) exec(*s);
 }
 

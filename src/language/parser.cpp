@@ -966,6 +966,13 @@ class Parser {
         if (depth == 0) break;
         skipToLineEnd();  // a comment inside a multi-line list
         continue;
+      } else if (c == '{' && !segment.empty() && segment.back() == '$') {
+        // ${NAME} inside a bare word is a variable, not option-options.
+        size_t close = s_.find('}', pos_);
+        if (close == std::string_view::npos) incomplete("missing '}' after '${'", pos_);
+        segment.append(s_.substr(pos_, close + 1 - pos_));
+        pos_ = close + 1;
+        continue;
       } else if (c == '}' || c == '{') {
         if (depth > 0) error(std::string("missing '") + (s_[opens.back()] == '(' ? ')' : ']') + "' before '" + c + "'", opens.back());
         break;
