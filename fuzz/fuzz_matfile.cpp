@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "flaps/core/error.h"
+
 #include "flaps/formats/matfile.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "flaps/core/error.h"
+
 #include "flaps/formats/universal.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -27,7 +27,7 @@ NamedMatrix finish(const Header& h, std::vector<Entry>& es, bool sawSparse,
   m.precision = (h.type == 1 || h.type == 3) ? Precision::Single : Precision::Double;
   const bool cplx = h.type >= 3;
   if (m.precision == Precision::Single)  // the file's decimal text stands for a float
-    for (Entry& e : es) e.v = {double(float(e.v.real())), double(float(e.v.imag()))};
+    for (Entry& e : es) e.v = std::complex<double>(detail::roundToFloat(e.v.real()), detail::roundToFloat(e.v.imag()));
   int64_t rows = h.nrow, cols = h.ncol;
   if ((h.form == kIdentity || h.form == kPseudoIdentity) && es.empty()) {
     for (int64_t k = 0; k < std::min(rows, cols); ++k) es.push_back({k, k, 1.0});
@@ -184,7 +184,13 @@ std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& fil
     while (!lines.atEnd()) {
       l = lines.get();
       if (detail::trim(l).empty()) continue;
-      if (!lineInts(l, 3, ints)) lines.fail("expected a column header ICOL IROW NW");
+      if (!lineInts(l, 3, ints)) {
+        // Some writers omit the end record: the next matrix's header ends this one.
+        Header next;
+        size_t w2;
+        if (!es.empty() && parseTextHeader(l, next, w2)) { lines.unget(); ended = true; break; }
+        lines.fail("expected a column header ICOL IROW NW");
+      }
       const int64_t icol = ints[0], irow = ints[1], nw = ints[2];
       if (nw < 0 || nw > static_cast<int64_t>(bytes.size()))
         lines.fail("column word count " + std::to_string(nw) + " is impossible");
@@ -363,7 +369,9 @@ std::vector<NamedMatrix> readBinary(std::string_view bytes, const std::string& f
       };
       const size_t valBytes = realBytes * per;
       if (irow > 0) {
-        const size_t bytesData = size_t(nw) * W;
+        size_t bytesData = size_t(nw) * W;
+        // A writer that counted values instead of words: the record length tells.
+        if (r.size() - 3 * W == size_t(nw) * valBytes && valBytes != W) bytesData = size_t(nw) * valBytes;
         if (bytesData % valBytes) rs.fail("data words do not make whole values");
         const int64_t n = int64_t(bytesData / valBytes);
         if (irow - 1 + n > h.nrow) rs.fail("column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));

@@ -76,7 +76,7 @@ std::string writeText(const std::vector<NamedMatrix>& ms, const Op4WriteOptions&
                         (opt.storage == Op4WriteOptions::Storage::Auto && m.isSparse());
     const bool bigmat = opt.bigmat || m.rows() >= 65536;
     auto number = [&](double v) {
-      return fortranE(dbl ? v : double(float(v)), digits, width);
+      return fortranE(dbl ? v : detail::roundToFloat(v), digits, width);
     };
     std::snprintf(buf, sizeof buf, "%8lld%8lld%8d%8d%-8s1P,%dE%d.%d\n", (long long)m.cols(),
                   (long long)(bigmat ? -m.rows() : m.rows()), formCode(m), typeCode(m),
@@ -184,8 +184,8 @@ std::string writeBinary(const std::vector<NamedMatrix>& ms, const Op4WriteOption
     b.endRecord(out);
     auto values = [&](const std::vector<std::complex<double>>& v) {
       for (auto& z : v) {
-        b.putReal(toFloat ? double(float(z.real())) : z.real(), single);
-        if (cplx) b.putReal(toFloat ? double(float(z.imag())) : z.imag(), single);
+        b.putReal(toFloat ? detail::roundToFloat(z.real()) : z.real(), single);
+        if (cplx) b.putReal(toFloat ? detail::roundToFloat(z.imag()) : z.imag(), single);
       }
     };
     auto runs = columnRuns(m, !sparse, bigmat ? int64_t(1) << 40 : 16000 / wordsPerValue);

@@ -37,6 +37,13 @@ class Lines {
   std::string file_;
 };
 
+// Rounds to the nearest float. The volatile store keeps GCC 12 -O2 from dropping the
+// conversion pair when it vectorises a loop over complex values (seen in this project).
+inline double roundToFloat(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+
 std::string_view trim(std::string_view s);
 std::string upper(std::string_view s);
 // Fortran real: optional sign, digits with optional point, exponent with E, D or a bare sign

@@ -62,6 +62,12 @@ inline ComplexDense randomEntries(int r, int c, double density, unsigned seed) {
   return m;
 }
 
+// Nearest float; volatile because GCC 12 -O2 drops the conversion in vectorised complex loops.
+inline double toFloat(double x) {
+  volatile float f = static_cast<float>(x);
+  return f;
+}
+
 inline NamedMatrix make(const std::string& name, const ComplexDense& z, bool cplx, bool sparse,
                         Precision prec = Precision::Double) {
   NamedMatrix m;
@@ -69,7 +75,7 @@ inline NamedMatrix make(const std::string& name, const ComplexDense& z, bool cpl
   m.precision = prec;
   ComplexDense v = z;
   if (prec == Precision::Single)
-    for (Eigen::Index k = 0; k < v.size(); ++k) v.data()[k] = {double(float(v.data()[k].real())), double(float(v.data()[k].imag()))};
+    for (Eigen::Index k = 0; k < v.size(); ++k) v.data()[k] = std::complex<double>(toFloat(v.data()[k].real()), toFloat(v.data()[k].imag()));
   if (cplx) {
     if (sparse) m.data = ComplexSparse(v.sparseView());
     else m.data = v;

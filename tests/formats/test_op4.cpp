@@ -145,6 +145,18 @@ TEST(Op4, HandMadeBigEndianDense) {
   EXPECT_EQ(std::get<RealDense>(ms[0].data), want);
 }
 
+TEST(Op4, HandMadeBinaryWithValueCountInNw) {
+  // NW counting doubles instead of 4-byte words: the record length shows it.
+  Bytes b{false, 4, {}, {}};
+  b.i(1); b.i(2); b.i(2); b.i(2); b.s("V       "); b.end(4);
+  b.i(1); b.i(1); b.i(2); b.d(0.5); b.d(-8.0); b.end(4);
+  b.i(2); b.i(1); b.i(1); b.d(0.0); b.end(4);
+  auto ms = readOp4Bytes(b.out, "v.op4");
+  ASSERT_EQ(ms.size(), 1u);
+  EXPECT_EQ(ms[0].toComplexDense()(0, 0), 0.5);
+  EXPECT_EQ(ms[0].toComplexDense()(1, 0), -8.0);
+}
+
 TEST(Op4, HandMadeLittleEndianSparseComplexSingle) {
   Bytes b{false, 4, {}, {}};
   b.i(3); b.i(5); b.i(2); b.i(3); b.s("ZS      "); b.end(4);
@@ -313,6 +325,22 @@ TEST(Op4, LargeRowNumbersForceBigmat) {
     ASSERT_EQ(back.size(), 1u);
     EXPECT_TRUE(bitEqual(back[0], m));
   }
+}
+
+TEST(Op4, MissingEndRecordBeforeNextHeaderIsTolerated) {
+  std::string t =
+      "       1       2       2       2A       1P,3E23.16\n"
+      "       1       1       2\n"
+      "  1.0000000000000000E+00  2.0000000000000000E+00\n"
+      "       1       1       2       2B       1P,3E23.16\n"
+      "       1       1       1\n"
+      "  3.0000000000000000E+00\n"
+      "       2       1       1\n"
+      "  0.0000000000000000E+00\n";
+  auto ms = readOp4Bytes(t, "noend.op4");
+  ASSERT_EQ(ms.size(), 2u);
+  EXPECT_EQ(ms[0].toComplexDense()(1, 0), 2.0);
+  EXPECT_EQ(ms[1].toComplexDense()(0, 0), 3.0);
 }
 
 TEST(Op4, LongNameIsRefused) {

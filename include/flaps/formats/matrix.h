@@ -77,7 +77,7 @@ MatrixInfo describe(const NamedMatrix& m, std::string detail = {});
 // checked against the bytes left, so these only matter for headers that announce huge
 // dimensions with little data (e.g. an identity form or mostly empty columns).
 struct ReadLimits {
-  int64_t maxDimension = int64_t(1) << 26;      // rows or columns of one matrix
+  int64_t maxDimension = int64_t(1) << 24;      // rows or columns of one matrix
   int64_t maxDenseEntries = int64_t(1) << 27;   // larger results are returned sparse
 };
 
