@@ -460,6 +460,8 @@ RtValue Interpreter::assign(const Expr& target, RtValue v, const SourceLoc& loc)
     var->value = convertTo(var->type, v, loc);
     return var->value;
   }
+  if (target.kind != Expr::Kind::Index || target.args.size() < 2)
+    throw Error("only a variable or a vector element v[i] can be assigned or incremented", target.loc);
   // v[i] = x
   const Expr& base = *target.args[0];
   if (base.kind != Expr::Kind::Var) throw Error("only elements of a named vector can be assigned", target.loc);

@@ -180,6 +180,7 @@ TEST(Interpreter, RuntimeErrors) {
   EXPECT_EQ(msg("string s = 3;"), "cannot assign a int to a string");
   EXPECT_EQ(msg("while (true) { }"), "the loop ran too many times (runaway loop?)");
   EXPECT_EQ(msg("Real l = log(-1);"), "log of a number that is not positive (-1)");
+  EXPECT_EQ(msg("--3;"), "only a variable or a vector element v[i] can be assigned or incremented");  // found by fuzzing
   EXPECT_EQ(msg("PI = 3;"), "'PI' is a predefined constant");
 }
 
