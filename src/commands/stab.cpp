@@ -605,8 +605,11 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     topt.scales = Eigen::Vector3d::Ones();
     topt.scales(vi) = std::max(std::fabs(vlim.upper), std::fabs(vlim.lower));
     topt.scales(fi) = fscale;
-    topt.continuation.hmax = 0.05;
-    topt.continuation.hinit = 0.01;
+    // Growth rates of well-damped modes reach tens; a unit scale would spend
+    // most of the arc length (and the step budget) on them.
+    topt.scales(gi) = sigmaActive ? fscale : 10.0;
+    topt.continuation.hmax = 0.5;
+    topt.continuation.hinit = 0.02;
 
     if (ctx.stderrIsTerminal)
       *ctx.err << "stab: tracking " << chosen.size() << " modes" << (multi.empty() ? "" : " in cut " + std::to_string(cutNumber))

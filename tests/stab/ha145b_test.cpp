@@ -1,0 +1,74 @@
+// Validation of stab on HA145B (../shared/data/ha145b, the BAH wing of
+// NASTRAN's test problem): a p-k run at sea level from 0 to 2500 knots must
+// track all 10 modes without switching. After normalization, consecutive
+// points of every curve must have |q_i^* q_(i+1)| > 0.9 (issue 5, item 7).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "flaps/commands/command.h"
+#include "flaps/database/savefile.h"
+#include "flaps/solutions/solution.h"
+
+namespace fs = std::filesystem;
+
+TEST(StabHa145b, PkTracksAllTenModesWithoutSwitching) {
+  const fs::path op4 = fs::path(FLAPS_SHARED_DATA) / "ha145b" / "ha145b.op4";
+  if (!fs::exists(op4)) GTEST_SKIP() << "reference data not present: " << op4;
+  // QHHL holds seven 10x10 blocks side by side (header NCOL=70, NROW=10), at
+  // NASTRAN reduced frequencies k = omega (c/2) / V with c/2 = 65.616 in.
+  const double ks[7] = {0.000001, 0.001, 0.05, 0.1, 0.2, 0.5, 1.0};
+  std::ostringstream deck;
+  deck << "import { \"" << op4.string() << "\" }\nextract {\n";
+  for (int j = 0; j < 7; ++j) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  \"genforce,rfi=%.10g\" = QHHL{col=(%d to %d)}\n", ks[j] / 65.616, 10 * j + 1,
+                  10 * j + 10);
+    deck << buf;
+  }
+  deck << "}\nparam { i=genforce, o=gaf }\n"
+          "stab { id=pk, mass=MHH, stif=KHH, gaf=gaf, active=(vtas, freq, growth), alt=0,\n"
+          "       vtas[0:2500], freq[0.01:100], print=nogc }\n"
+          "save { id=pk, o=pk.sf }\nend\n";
+
+  fs::path dir = fs::temp_directory_path() / ("flaps_ha145b_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "deck.ax") << deck.str();
+  std::string cmd = "cd '" + dir.string() + "' && '" + FLAPS_APEX + "' deck.ax > out.txt 2>&1";
+  int status = std::system(cmd.c_str());
+  std::ifstream in(dir / "out.txt");
+  std::stringstream log;
+  log << in.rdbuf();
+  ASSERT_EQ(status, 0) << log.str();
+
+  flaps::commands::Registry::instance();  // registers the solution kind for reading
+  auto entries = flaps::db::readSavefile((dir / "pk.sf").string());
+  std::shared_ptr<flaps::solutions::Solution> sol;
+  for (const auto& e : entries)
+    if (auto s = std::dynamic_pointer_cast<flaps::solutions::Solution>(e.object)) sol = s;
+  ASSERT_TRUE(sol) << log.str();
+  ASSERT_EQ(sol->curves.size(), 10u) << log.str();
+  const int vtas = sol->column("vtas");
+  ASSERT_GE(vtas, 0);
+  // Modes 1 and 2 approach static divergence (the manual's stab10 reports
+  // divergence of two modes): their frequency falls toward zero and tracking
+  // ends there; every other mode reaches the maximum speed.
+  int reachedMax = 0;
+  for (const auto& c : sol->curves) {
+    ASSERT_GE(c.points.size(), 2u) << "mode " << c.mode;
+    if (c.points.back().values(vtas) > 2499.0) ++reachedMax;
+    else EXPECT_LE(c.mode, 2) << "mode " << c.mode << ": " << c.termination;
+    double worst = 1.0;
+    for (size_t i = 0; i + 1 < c.points.size(); ++i) {
+      const auto a = c.points[i].gc.normalized(), b = c.points[i + 1].gc.normalized();
+      worst = std::min(worst, std::abs(a.dot(b)));
+    }
+    EXPECT_GT(worst, 0.9) << "mode " << c.mode;
+  }
+  EXPECT_GE(reachedMax, 8);
+  fs::remove_all(dir);
+}
