@@ -42,6 +42,7 @@ void registerAllCommands(Registry& registry) {
   // Object kinds that libraries above the database add (restore needs their readers).
   parameterizations::registerParameterizedKinds();
   solutions::registerSolutionKinds();
+  db::registerKind("parameters", &SavedParameters::read);
   registerStabFunctions();
 }
 

@@ -1,4 +1,5 @@
 #include "commands/restore.h"
+#include "commands/save.h"
 
 #include "flaps/database/savefile.h"
 
@@ -25,8 +26,17 @@ void RestoreCommand::run(const lang::CommandCall& call, Context& ctx) {
     } catch (Error& e) {
       throw Error(e.what(), loc);
     }
-    for (auto& e : entries) ctx.database.put(e.id, e.object);
-    *ctx.out << "restored " << entries.size() << (entries.size() == 1 ? " matrix" : " matrices")
+    size_t matrices = 0;
+    for (auto& e : entries) {
+      if (auto saved = std::dynamic_pointer_cast<SavedParameters>(e.object)) {
+        ctx.parameters = std::make_shared<parameters::ParameterTable>(saved->table);
+        *ctx.out << "restored the parameter table from " << name << '\n';
+        continue;
+      }
+      ctx.database.put(e.id, e.object);
+      ++matrices;
+    }
+    *ctx.out << "restored " << matrices << (matrices == 1 ? " matrix" : " matrices")
              << " from " << name << '\n';
   }
 }

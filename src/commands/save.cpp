@@ -1,5 +1,7 @@
 #include "commands/save.h"
 
+#include <algorithm>
+
 #include <filesystem>
 
 #include "commands/print.h"
@@ -31,9 +33,16 @@ void SaveCommand::run(const lang::CommandCall& call, Context& ctx) {
     kept = merged.entries().size() - entries.size();
     entries = merged.entries();
   }
+  // The parameter table goes with every savefile (replacing an older one).
+  entries.erase(std::remove_if(entries.begin(), entries.end(),
+                               [](const db::Entry& e) { return e.object->kind() == "parameters"; }),
+                entries.end());
+  const size_t matrices = entries.size();
+  if (ctx.parameters)
+    entries.push_back({db::MatrixId(kSavedParametersId), std::make_shared<SavedParameters>(*ctx.parameters)});
   db::writeSavefile(path, entries);
-  *ctx.out << "saved " << entries.size() << (entries.size() == 1 ? " matrix" : " matrices")
-           << " on " << path;
+  *ctx.out << "saved " << matrices << (matrices == 1 ? " matrix" : " matrices")
+           << (ctx.parameters ? " and the parameter table" : "") << " on " << path;
   if (append) *ctx.out << " (" << kept << " kept from the old file)";
   *ctx.out << '\n';
 }

@@ -973,6 +973,20 @@ class Parser {
         segment.append(s_.substr(pos_, close + 1 - pos_));
         pos_ = close + 1;
         continue;
+      } else if (c == '{' && depth > 0) {
+        // Option-options inside a list or an expression, as in
+        // MAC(b{col=(1,3 to 10)}, c{col=(2,3 to 10)}) or i=(gm1{fuel=0}, gm2{fuel=25}):
+        // they belong to the text, which the command's own grammar reads.
+        int braces = 0;
+        size_t i = pos_;
+        for (; i < s_.size(); ++i) {
+          if (s_[i] == '{') ++braces;
+          else if (s_[i] == '}' && --braces == 0) break;
+        }
+        if (i >= s_.size()) incomplete("missing '}'", pos_);
+        segment.append(s_.substr(pos_, i + 1 - pos_));
+        pos_ = i + 1;
+        continue;
       } else if (c == '}' || c == '{') {
         if (depth > 0) error(std::string("missing '") + (s_[opens.back()] == '(' ? ')' : ']') + "' before '" + c + "'", opens.back());
         break;

@@ -155,3 +155,17 @@ TEST(Parser, IncompleteInputIsDistinguished) {
     EXPECT_THROW(parseDeck(t, "i.ax"), IncompleteInput) << t;
   EXPECT_NO_THROW(parseDeck("stab { id=pk }", "i.ax"));
 }
+
+// Option-options inside parentheses belong to the value's text (manual 10.5 MAC example,
+// 10.15.3 i=(gm1{fuel=0}, ...)).
+TEST(ParserBraces, OptionOptionsInsideParenthesesStayInTheValue) {
+  auto opts = flaps::lang::parseOptions("a = MAC(b{col=(1,3 to 10)}, c{col=(2,3 to 10)})\n"
+                                        "i = (gm1{fuel=0}, gm2{fuel=25})",
+                                        "t.ax");
+  ASSERT_EQ(opts.size(), 2u);
+  ASSERT_TRUE(opts[0].value);
+  EXPECT_EQ(opts[0].value->text, "MAC(b{col=(1,3 to 10)}, c{col=(2,3 to 10)})");
+  ASSERT_TRUE(opts[1].value);
+  EXPECT_EQ(opts[1].value->text, "(gm1{fuel=0}, gm2{fuel=25})");
+  EXPECT_THROW(flaps::lang::parseOptions("a = (b{col=1}", "t.ax"), flaps::Error);
+}
