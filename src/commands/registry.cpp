@@ -19,6 +19,7 @@
 #include "commands/vis.h"
 #include "flaps/parameterizations/parameterized.h"
 #include "flaps/solutions/solution.h"
+#include "flaps/visualization/matview.h"
 
 namespace flaps::commands {
 
@@ -44,6 +45,19 @@ void registerAllCommands(Registry& registry) {
   solutions::registerSolutionKinds();
   db::registerKind("parameters", &SavedParameters::read);
   registerStabFunctions();
+
+  // print{..., matview} draws with the visualization library (decisions.md:
+  // files instead of windows; <id>.png unless o= names the file).
+  setMatviewHandler([](const db::Entry& e, const std::string& file, Context& ctx) {
+    auto m = std::dynamic_pointer_cast<const db::Matrix>(e.object);
+    if (!m) throw Error("print: matview draws numeric matrices only; '" + e.id.str() + "' is a " + e.object->kind());
+    std::string path = file.empty() ? fileNameForId(e.id, ".png") : file;
+    visualization::MatviewOptions opt;
+    opt.title = e.id.str();
+    if (m->isComplex()) visualization::renderMatview(m->complex(), path, opt);
+    else visualization::renderMatview(m->real(), path, opt);
+    *ctx.out << "matview: " << e.id.str() << " drawn in " << path << '\n';
+  });
 }
 
 }  // namespace flaps::commands

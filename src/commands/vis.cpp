@@ -81,7 +81,6 @@ void VisCommand::run(const lang::CommandCall& call, Context& ctx) {
     axis.min = lang::toReal(*a->value);
     axis.max = lang::toReal(*b->value);
   };
-  opts.rejectUnused();
 
   struct Source {
     std::string name;
@@ -99,6 +98,7 @@ void VisCommand::run(const lang::CommandCall& call, Context& ctx) {
   plot.y.log = ylog;
   range("xmin", "xmax", plot.x);
   range("ymin", "ymax", plot.y);
+  opts.rejectUnused();
   std::vector<std::regex> runRes;
   for (const auto& r : runids) runRes.emplace_back(r, std::regex::extended);
   for (const auto& src : sources) {

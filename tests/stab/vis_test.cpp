@@ -1,0 +1,48 @@
+// vis and print{matview} in a deck write files instead of windows
+// (decisions.md): the HTML page of a stab solution carries both modes and the
+// flutter target; the matrix image is a PNG.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+TEST(VisDeck, SolutionPlotAndMatrixImage) {
+  const fs::path deckPath = fs::path(FLAPS_TEST_DIR) / ".." / ".." / "demo" / "typsec.ax";
+  std::ifstream src(deckPath);
+  ASSERT_TRUE(src) << deckPath;
+  std::stringstream ss;
+  ss << src.rdbuf();
+  std::string deck = ss.str();
+  // Insert the plots before the deck's own checks.
+  const std::string marker = "vector<Real> v = targetValues";
+  auto at = deck.find(marker);
+  ASSERT_NE(at, std::string::npos);
+  deck.insert(at, "vis { id=pk, x=vtas, y=growth, o=pk.html, ymin=-1, ymax=1 }\nvis { id=pk, x=vtas, y=(freq, log), o=pk.png }\n"
+                  "print { stif, matview, o=stif.png }\n");
+  fs::path dir = fs::temp_directory_path() / ("flaps_vis_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "deck.ax") << deck;
+  std::string cmd = "cd '" + dir.string() + "' && '" + FLAPS_APEX + "' deck.ax > out.txt 2>&1";
+  int status = std::system(cmd.c_str());
+  std::ifstream log(dir / "out.txt");
+  std::stringstream out;
+  out << log.rdbuf();
+  ASSERT_EQ(status, 0) << out.str();
+  std::ifstream html(dir / "pk.html");
+  std::stringstream page;
+  page << html.rdbuf();
+  EXPECT_NE(page.str().find("mode 1"), std::string::npos);
+  EXPECT_NE(page.str().find("mode 2"), std::string::npos);
+  EXPECT_NE(page.str().find("Growth Rate"), std::string::npos);
+  for (const char* png : {"pk.png", "stif.png"}) {
+    std::ifstream f(dir / png, std::ios::binary);
+    char sig[8] = {};
+    f.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
+  }
+  fs::remove_all(dir);
+}
