@@ -19,6 +19,7 @@
 #include "driver/job.h"
 #include "flaps/commands/command.h"
 #include "flaps/database/savefile.h"
+#include "flaps/formats/detect.h"
 #include "flaps/language/expand.h"
 
 #if __has_include("flaps/parameters/atmos_cli.h")
@@ -46,7 +47,7 @@ void printHelp(std::ostream& out) {
          "                   'end' or 'quit' leaves\n"
          "  -h               this summary\n"
          "keywords:\n"
-         "  catalog FILE                 list the matrices on a savefile\n"
+         "  catalog FILE                 list the matrices on a savefile or any importable file\n"
          "  clean [-r]                   remove AxTmp<pid> directories of finished jobs (-r: also below)\n"
          "  demo                         print the demo directory ($AXROOT/demo) and its decks\n"
          "  diff A.mm B.mm [OUT.mm]      relative difference |a-b|/max(|a|,|b|) as a .mm file (default diff.mm)\n"
@@ -72,6 +73,23 @@ int usage(const std::string& msg) {
 int catalog(int argc, char** argv) {
   if (argc != 3) return usage("usage: apex catalog FILE");
   try {
+    // A savefile starts with its magic; anything else is any importable file
+    // (OUTPUT4, DMIG, MAT-file, Matrix Market, Universal: 10.6.2, issue 7).
+    char magic[8] = {};
+    std::ifstream probe(argv[2], std::ios::binary);
+    if (!probe) throw Error(std::string("cannot open ") + argv[2]);
+    probe.read(magic, sizeof magic);
+    if (std::string(magic, 7) != "FLAPSSF") {
+      auto infos = formats::catalog(argv[2]);
+      size_t width = 4;
+      for (const auto& m : infos) width = std::max(width, m.name.size());
+      for (const auto& m : infos)
+        std::cout << std::left << std::setw(static_cast<int>(width) + 2) << m.name << m.rows << " by " << m.cols
+                  << (m.complex ? " complex" : " real") << (m.sparse ? " sparse" : "")
+                  << (m.detail.empty() ? "" : "  (" + m.detail + ")") << '\n';
+      std::cout << infos.size() << " matri" << (infos.size() == 1 ? "x" : "ces") << " in " << argv[2] << '\n';
+      return 0;
+    }
     auto entries = db::catalogSavefile(argv[2]);
     size_t width = 0;
     for (const auto& [id, kind] : entries) width = std::max(width, id.size());
