@@ -282,7 +282,7 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   std::ostream& out = *ctx.out;
   lang::OptionReader opts(call, options());
 
-  for (const char* unsupported : {"source", "optimize", "aeromod", "derived", "energy"}) {
+  for (const char* unsupported : {"optimize", "aeromod", "energy"}) {
     if (const auto* o = opts.find(unsupported))
       lang::fail(*o, std::string("stab option '") + unsupported +
                          "' is not available yet in this release (see docs/stab.md)");
@@ -321,21 +321,48 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   const bool nosplit = opts.getFlag("nosplit");
   const bool continuecuts = opts.getFlag("continuecuts");
   if (nosplit && continuecuts) lang::fail(*opts.find("nosplit"), "nosplit and continuecuts are mutually exclusive");
-  const int nrbm = static_cast<int>(opts.getInt("nrbm", 0));
+  // source=: a parameter variation from an earlier solution (7.3, 10.10.3). Its
+  // equation options (matrices, rset, eset, nrbm) are used unless given here.
+  const std::string sourceId = opts.getString("source", "");
+  std::shared_ptr<solutions::Solution> source;
+  if (!sourceId.empty()) {
+    try {
+      source = solutions::findSolution(ctx.database, sourceId);
+    } catch (Error& e) {
+      lang::fail(*opts.find("source"), e.what());
+    }
+  }
+  const std::vector<std::string> derivedList = opts.getStringList("derived");
+  const bool nrbmGiven = opts.find("nrbm") != nullptr;
+  const int nrbm = static_cast<int>(
+      nrbmGiven || !source ? opts.getInt("nrbm", 0) : source->settings.nrbm);
   const int minstep = static_cast<int>(opts.getInt("minstep", 50));
   const int maxstep = static_cast<int>(opts.getInt("maxstep", 1000));
   const std::vector<int64_t> modesOpt = opts.getIntList("modes");
-  const std::vector<int64_t> rset = opts.getIntList("rset");
-  const std::vector<int64_t> eset = opts.getIntList("eset");
+  std::vector<int64_t> rset = opts.getIntList("rset");
+  std::vector<int64_t> eset = opts.getIntList("eset");
+  if (source && rset.empty() && eset.empty()) {
+    rset = source->settings.rset;
+    eset = source->settings.eset;
+  }
   int threads = static_cast<int>(opts.getInt("threads", std::max(1u, std::thread::hardware_concurrency())));
 
   std::array<Term, kSlots> terms;
   std::map<std::string, std::string> matrixIds;
   for (int slot = 0; slot < kSlots; ++slot) {
     const auto* o = opts.find(kSlotOption[slot]);
-    if (!o || !o->value) continue;
+    std::string idText;
+    SourceLoc idLoc = call.loc;
+    if (o && o->value) {
+      idText = lang::text(*o->value);
+      idLoc = o->value->loc;
+    } else if (source && source->settings.matrices.count(kSlotOption[slot])) {
+      idText = source->settings.matrices.at(kSlotOption[slot]);
+    } else {
+      continue;
+    }
     Term& t = terms[slot];
-    auto entry = ctx.database.fetchOne(lang::text(*o->value), o->value->loc);
+    auto entry = ctx.database.fetchOne(idText, idLoc);
     t.id = entry.id.str();
     matrixIds[kSlotOption[slot]] = t.id;
     if (auto pm = std::dynamic_pointer_cast<const parameterizations::ParameterizedMatrix>(entry.object)) {
@@ -343,10 +370,11 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     } else if (auto m = std::dynamic_pointer_cast<const db::Matrix>(entry.object)) {
       t.constant = m->asComplex();
       if (t.constant.rows() != t.constant.cols())
-        lang::fail(*o->value, "matrix '" + t.id + "' is not square (" + std::to_string(t.constant.rows()) +
-                                  " by " + std::to_string(t.constant.cols()) + ")");
+        throw Error("matrix '" + t.id + "' is not square (" + std::to_string(t.constant.rows()) + " by " +
+                        std::to_string(t.constant.cols()) + ")",
+                    idLoc);
     } else {
-      lang::fail(*o->value, "'" + t.id + "' is a " + entry.object->kind() + ", not a matrix");
+      throw Error("'" + t.id + "' is a " + entry.object->kind() + ", not a matrix", idLoc);
     }
   }
   if (!terms[kMass].present()) throw Error("stab: the mass option is required", call.loc);
@@ -378,7 +406,14 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
                 call.loc);
   for (const auto& a : actives) jobTable.get(a);
   jobTable.setActive(actives);
+  for (const auto& d : derivedList) jobTable.setDerived(d);
+  // The active traced in a given direction: for a parameter variation the one
+  // the source did not have (e.g. cg after a vtas-freq-growth run), else the
+  // velocity-like one.
   const int vi = [&] {
+    if (source)
+      for (size_t k = 0; k < actives.size(); ++k)
+        if (indexOf(source->settings.actives, actives[k]) < 0) return static_cast<int>(k);
     for (const auto& v : kVelocityLike)
       if (int k = indexOf(actives, v); k >= 0) return k;
     return -1;
@@ -387,7 +422,7 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   int gi = indexOf(actives, "growth");
   const bool sigmaActive = gi < 0 && indexOf(actives, "sigma") >= 0;
   if (sigmaActive) gi = indexOf(actives, "sigma");
-  if (vi < 0 || fi < 0 || gi < 0)
+  if (!source && (vi < 0 || fi < 0 || gi < 0))
     throw Error("stab without source= traces neutral-stability curves: the actives must be a velocity-like "
                 "parameter (vtas, veas, vcas, dpress, mach, alt), freq, and growth or sigma",
                 call.loc);
@@ -429,10 +464,13 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     return w;
   };
   Window vlim = limits(actives[vi]);
-  Window flim = limits(actives[fi]);
+  if (source && vi < 0)
+    throw Error("stab with source=" + sourceId + ": no active to vary (the actives are those of the source)", call.loc);
+  Window flim = source ? Window{} : limits(actives[fi]);
   if (vlim.lower <= -1e299 || vlim.upper >= 1e299)
     throw Error("stab: give limits for " + actives[vi] + ", e.g. " + actives[vi] + "[0:500]", call.loc);
   Window region = flim;
+  if (source && !regionDefs.empty()) throw Error("startregion does not apply with source=", regionDefs.front().where);
   for (const auto& d : regionDefs) {
     Window w = windowOf(d, jobTable);
     if (d.name == actives[fi]) region = w;
@@ -526,6 +564,75 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     // Start points (7.3): the quadratic eigenproblem at the lower velocity limit,
     // every root inside the frequency start region, corrected on the full D(s).
     // A zero velocity makes p = s/vtas singular, so start just above it.
+    std::vector<solvers::FlutterCurve> curves;
+    std::vector<int> modeNumbers;
+    auto trackOptions = [&](double vmin) {
+      solvers::FlutterTrackOptions topt;
+      topt.velocityIndex = vi;
+      topt.velocityMin = vmin;
+      topt.velocityMax = vlim.upper;
+      topt.threads = threads;
+      topt.targets = targets;
+      topt.continuation.maxstep = maxstep;
+      topt.continuation.minstep = minstep;
+      topt.continuation.hmax = 0.5;
+      topt.continuation.hinit = 0.02;
+      for (int a = 0; a < 3; ++a) {
+        if (a == vi) continue;
+        Window w = limits(actives[a]);
+        if (w.lower > -1e299 || w.upper < 1e299) topt.activeBounds.push_back({a, w.lower, w.upper});
+      }
+      topt.scales = Eigen::Vector3d::Ones();
+      topt.scales(vi) = std::max(std::fabs(vlim.upper), std::fabs(vlim.lower));
+      return topt;
+    };
+    if (source) {
+      // Start points from the source's targets (7.3): every active takes the
+      // target's value (a parameter the source did not carry, its current value).
+      auto tpoints = source->targets("");
+      if (tpoints.empty())
+        throw Error("stab: source solution '" + sourceId +
+                        "' has no target points to start from (give target{} in that run)",
+                    call.loc);
+      std::vector<solvers::FlutterStart> starts;
+      for (const auto* tp : tpoints) {
+        solvers::FlutterStart st;
+        for (int j = 0; j < 3; ++j) {
+          const auto& p = jobTable.get(actives[j]);
+          const int col = source->column(actives[j]);
+          const double ext = col >= 0 ? tp->values(col) : p.external().real();
+          st.actives(j) = ext / p.factor();
+        }
+        if (tp->gc.size() != full)
+          throw Error("stab: source solution '" + sourceId + "' has " + std::to_string(tp->gc.size()) +
+                          " generalized coordinates; this model has " + std::to_string(full),
+                      call.loc);
+        st.q.resize(static_cast<Eigen::Index>(keep.size()));
+        for (size_t i = 0; i < keep.size(); ++i) st.q(static_cast<Eigen::Index>(i)) = tp->gc(keep[i]);
+        starts.push_back(std::move(st));
+      }
+      auto topt = trackOptions(vlim.lower);
+      for (int j = 0; j < 3; ++j) {
+        if (j == vi) continue;
+        double m = 0.0;
+        for (const auto& st : starts) m = std::max(m, std::fabs(st.actives(j)));
+        topt.scales(j) = m > 0.0 ? m : 1.0;
+      }
+      // Trace each variation both ways from its start.
+      auto up = solvers::trackFlutter(dm, starts, topt);
+      topt.velocityDirection = -1;
+      auto down = solvers::trackFlutter(dm, starts, topt);
+      for (size_t k = 0; k < starts.size(); ++k) {
+        solvers::FlutterCurve merged = up[k];
+        merged.points.assign(down[k].points.rbegin(), down[k].points.rend());
+        merged.points.insert(merged.points.end(), up[k].points.begin() + (up[k].points.empty() ? 0 : 1),
+                             up[k].points.end());
+        merged.targets = down[k].targets;
+        merged.targets.insert(merged.targets.end(), up[k].targets.begin(), up[k].targets.end());
+        curves.push_back(std::move(merged));
+        modeNumbers.push_back(static_cast<int>(k + 1));
+      }
+    } else {
     double v0 = vlim.lower;
     if (v0 <= 0.0) v0 = vlim.lower + 1e-3 * (vlim.upper - vlim.lower);
     auto activesAt = [&](double v, double omega, double sigma) {
@@ -576,7 +683,6 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return startFreqs[a] < startFreqs[b]; });
     std::vector<solvers::FlutterStart> chosen;
-    std::vector<int> modeNumbers;
     for (size_t k = 0; k < order.size(); ++k) {
       const int mode = static_cast<int>(k + 1);
       if (!modesOpt.empty() && std::find(modesOpt.begin(), modesOpt.end(), mode) == modesOpt.end()) continue;
@@ -587,35 +693,20 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
       *ctx.err << "stab: warning: no start points found in the start region\n";
     }
 
-    solvers::FlutterTrackOptions topt;
-    topt.velocityIndex = vi;
-    topt.velocityMin = v0;
-    topt.velocityMax = vlim.upper;
-    topt.threads = threads;
-    topt.targets = targets;
-    topt.continuation.maxstep = maxstep;
-    topt.continuation.minstep = minstep;
-    for (int a = 0; a < 3; ++a) {
-      if (a == vi) continue;
-      Window w = limits(actives[a]);
-      if (w.lower > -1e299 || w.upper < 1e299) topt.activeBounds.push_back({a, w.lower, w.upper});
-    }
+    auto topt = trackOptions(v0);
     double fscale = 1.0;
     for (double f : startFreqs) fscale = std::max(fscale, std::fabs(f));
-    topt.scales = Eigen::Vector3d::Ones();
-    topt.scales(vi) = std::max(std::fabs(vlim.upper), std::fabs(vlim.lower));
     topt.scales(fi) = fscale;
     // Growth rates of well-damped modes reach tens; a unit scale would spend
     // most of the arc length (and the step budget) on them.
     topt.scales(gi) = sigmaActive ? fscale : 10.0;
-    topt.continuation.hmax = 0.5;
-    topt.continuation.hinit = 0.02;
 
     if (ctx.stderrIsTerminal)
       *ctx.err << "stab: tracking " << chosen.size() << " modes" << (multi.empty() ? "" : " in cut " + std::to_string(cutNumber))
                << "...\r" << std::flush;
-    auto curves = solvers::trackFlutter(dm, chosen, topt);
+    curves = solvers::trackFlutter(dm, chosen, topt);
     if (ctx.stderrIsTerminal) *ctx.err << std::string(60, ' ') << "\r" << std::flush;
+    }
 
     // Record every point with every parameter the table can derive.
     StabMatrix evaluator(dm);

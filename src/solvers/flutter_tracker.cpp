@@ -39,7 +39,7 @@ FlutterCurve trackMode(DynamicMatrix& dm, const FlutterStart& start, const Flutt
   const int base = 2 * n;
   const int vi = base + opt.velocityIndex;
   co.directionIndex = vi;
-  co.directionSign = 1;
+  co.directionSign = opt.velocityDirection >= 0 ? 1 : -1;
   co.bounds.clear();
   co.bounds.push_back({vi, opt.velocityMin / opt.scales(opt.velocityIndex),
                        opt.velocityMax / opt.scales(opt.velocityIndex)});

@@ -39,6 +39,7 @@ struct FlutterTrackOptions {
   // limitActives below). Direction, bounds and targets are set by the tracker.
   ContinuationOptions continuation;
   int velocityIndex = 0;
+  int velocityDirection = 1;  // +1: trace toward increasing velocityIndex active, -1: decreasing
   double velocityMin = 0.0, velocityMax = 1.0;
   std::vector<ContinuationBound> activeBounds;  // further limits on actives (index 0..2)
   std::vector<FlutterTarget> targets;
