@@ -1,4 +1,5 @@
 #include "flaps/language/interpreter.h"
+#include "flaps/parameters/constants.h"
 
 #include <cmath>
 #include <iomanip>
@@ -49,15 +50,11 @@ int64_t asInt(const RtValue& v, const SourceLoc& loc, const std::string& what) {
 
 // 2.5: constants for conversions; also usable in statements.
 const std::map<std::string, double>& constants() {
-  static const std::map<std::string, double> c = {
-      {"PI", M_PI},
-      {"DPR", 180.0 / M_PI},
-      {"RPD", M_PI / 180.0},
-      {"HZPRS", 1.0 / (2.0 * M_PI)},
-      {"RSRPM", 2.0 * M_PI / 60.0},
-      {"KPIPS", 3600.0 / (12.0 * 6076.11549)},
-      {"G", 386.0885826},
-  };
+  static const std::map<std::string, double> c = [] {
+    std::map<std::string, double> m;
+    for (const auto& k : parameters::constants()) m[k.name] = k.value;
+    return m;
+  }();
   return c;
 }
 

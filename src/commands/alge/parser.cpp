@@ -6,6 +6,7 @@
 #include <set>
 
 #include "flaps/commands/alge_expression.h"
+#include "flaps/parameters/constants.h"
 
 namespace flaps::commands::alge {
 
@@ -483,22 +484,17 @@ void resolveNode(Node& n, Equation& eq, const Scope& scope) {
 
 }  // namespace
 
+// Manual 2.5: the one table of constants is the parameter engine's.
 std::optional<double> constant(const std::string& name) {
-  // Manual 2.5 (the same values as flaps/parameters/constants.h). HZPRS is Hz
-  // per rad/s; RSRPM is the manual's formula 2 pi/60, rad/s per rpm; KPIPS is
-  // eq. 2.1 (knots per in/s).
-  constexpr double pi = 3.14159265358979323846;
-  if (name == "PI") return pi;
-  if (name == "DPR") return 180.0 / pi;
-  if (name == "RPD") return pi / 180.0;
-  if (name == "G") return 386.0885826;
-  if (name == "HZPRS") return 1.0 / (2.0 * pi);
-  if (name == "RSRPM") return 2.0 * pi / 60.0;
-  if (name == "KPIPS") return 3600.0 / (12.0 * 6076.11549);
+  if (const auto* c = parameters::findConstant(name)) return c->value;
   return std::nullopt;
 }
 
-std::vector<std::string> constantNames() { return {"PI", "DPR", "RPD", "G", "HZPRS", "RSRPM", "KPIPS"}; }
+std::vector<std::string> constantNames() {
+  std::vector<std::string> names;
+  for (const auto& c : parameters::constants()) names.push_back(c.name);
+  return names;
+}
 
 SourceLoc Equation::locAt(size_t offset) const {
   SourceLoc where = loc;
