@@ -68,7 +68,7 @@ flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${S
               ${UMFPACK_LIB} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
 flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)
 flaps_library(visualization DEPS flaps_core flaps_formats PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB PkgConfig::OSMESA assimp::assimp)
-flaps_library(solutions DEPS flaps_database)
+flaps_library(solutions DEPS flaps_database flaps_formats)
 flaps_library(commands DEPS flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
               flaps_solvers flaps_formats flaps_visualization)
 

@@ -4,6 +4,7 @@
 #include "flaps/formats/matfile.h"
 #include "flaps/formats/matrix_market.h"
 #include "flaps/formats/op4.h"
+#include "flaps/solutions/solution.h"
 
 namespace flaps::commands {
 
@@ -14,16 +15,39 @@ bool endsWith(const std::string& s, const std::string& tail) {
 }  // namespace
 
 std::vector<lang::OptionInfo> ExportCommand::options() const {
-  return {{"o", "file to write; the extension chooses the format: .mm, .mat, .op4"}};
+  return {{"o", "file to write; the extension chooses the format: .esa, .mm, .mat, .op4"},
+          {"id", "solution to write as an ESA file (10.8.3)"}};
 }
 
 void ExportCommand::run(const lang::CommandCall& call, Context& ctx) {
   lang::OptionReader opts(call, options());
   const lang::Option* oOpt = opts.find("o");
   std::string o = opts.getString("o", "");
-  if (opts.find("id"))
-    throw Error("export{id=...}: ESA files of solutions are written by the solution commands' "
-                "export path, which is not available here yet", call.loc);
+  if (const lang::Option* idOpt = opts.find("id")) {
+    // export{ id=pk, vtas, freq, growth }: the solution's curves with those
+    // parameters (all when none are named) in an ESA file, pk.esa by default.
+    if (!idOpt->value) lang::fail(*idOpt, "export: id= needs a solution id");
+    const std::string id = lang::text(*idOpt->value);
+    std::vector<std::string> params;
+    for (const auto* p : opts.unused()) {
+      if (p->form != lang::Option::Form::Keyword || p->value)
+        lang::fail(*p, "export{id=...} takes parameter names, e.g. export{id=pk, vtas, freq, growth}");
+      params.push_back(p->key.text);
+      opts.markUsed(p);
+    }
+    if (o.empty()) o = id + ".esa";
+    if (!endsWith(o, ".esa")) lang::fail(oOpt ? *oOpt : *idOpt, "export: solutions are written as ESA files (.esa)");
+    try {
+      auto sol = solutions::findSolution(ctx.database, id);
+      auto curves = solutions::esaCurves(*sol, params);
+      formats::writeEsa(o, curves);
+      *ctx.out << "exported " << curves.size() << " curves of solution " << id << " to " << o << '\n';
+    } catch (Error& e) {
+      e.at(idOpt->value->loc);
+      throw;
+    }
+    return;
+  }
   IdRequest req = collectIds(opts, call);
   opts.rejectUnused();
   if (o.empty()) throw Error("export needs o=file (.mm, .mat or .op4)", call.loc);

@@ -515,7 +515,7 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   solution->settings.actives = actives;
   solution->settings.nrbm = nrbm;
 
-  std::vector<formats::EsaCurve> esaCurves;  // of the current plot file
+  std::vector<formats::EsaCurve> plotCurves;  // of the current plot file
   std::string plotBase = plotfileOpt.empty() ? id : plotfileOpt;
   if (plotBase.size() > 4 && plotBase.substr(plotBase.size() - 4) == ".esa") plotBase.resize(plotBase.size() - 4);
   int cutOffset = 0;
@@ -818,30 +818,16 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
     }
 
     // Plot files: one per cut unless nosplit.
-    std::vector<formats::EsaCurve> cutCurves;
-    for (size_t k = firstNew; k < solution->curves.size(); ++k) {
-      const auto& sc = solution->curves[k];
-      formats::EsaCurve ec;
-      ec.runid = "mode_" + std::to_string(sc.mode);
-      ec.mode = sc.mode;
-      ec.cut = cutNumber;
-      for (const auto& pc : solution->params) ec.params.push_back({pc.name, pc.description, pc.units});
-      ec.values.resize(static_cast<Eigen::Index>(sc.points.size()), static_cast<Eigen::Index>(solution->params.size()));
-      for (size_t i = 0; i < sc.points.size(); ++i) {
-        ec.values.row(static_cast<Eigen::Index>(i)) = sc.points[i].values.transpose();
-        ec.target.push_back(sc.points[i].kind == solutions::PointKind::Target);
-      }
-      cutCurves.push_back(std::move(ec));
-    }
+    std::vector<formats::EsaCurve> cutCurves = solutions::esaCurves(*solution, {}, firstNew);
     if (split) {
       writePlot(plotName(static_cast<int>(c + 1)), cutCurves, append);
       out << "Plot file " << plotName(static_cast<int>(c + 1)) << " written\n";
     } else {
-      esaCurves.insert(esaCurves.end(), cutCurves.begin(), cutCurves.end());
+      plotCurves.insert(plotCurves.end(), cutCurves.begin(), cutCurves.end());
     }
   }
   if (!split) {
-    writePlot(plotName(0), esaCurves, append);
+    writePlot(plotName(0), plotCurves, append);
     out << "Plot file " << plotName(0) << " written\n";
   }
 

@@ -23,25 +23,6 @@ std::vector<std::string> withoutLog(std::vector<std::string> names, bool& log) {
   return names;
 }
 
-// A solution's curves in the ESA shape, so both sources plot the same way.
-std::vector<formats::EsaCurve> curvesOf(const solutions::Solution& s) {
-  std::vector<formats::EsaCurve> out;
-  for (const auto& c : s.curves) {
-    formats::EsaCurve e;
-    e.runid = "mode_" + std::to_string(c.mode);
-    e.mode = c.mode;
-    e.cut = c.cut;
-    for (const auto& p : s.params) e.params.push_back({p.name, p.description, p.units});
-    e.values.resize(static_cast<Eigen::Index>(c.points.size()), static_cast<Eigen::Index>(s.params.size()));
-    for (size_t i = 0; i < c.points.size(); ++i) {
-      e.values.row(static_cast<Eigen::Index>(i)) = c.points[i].values.transpose();
-      e.target.push_back(c.points[i].kind == solutions::PointKind::Target);
-    }
-    out.push_back(std::move(e));
-  }
-  return out;
-}
-
 std::string axisLabel(const formats::EsaParameter& p) {
   std::string l = p.description.empty() ? p.name : p.description;
   if (!p.units.empty()) l += " (" + p.units + ")";
@@ -87,7 +68,7 @@ void VisCommand::run(const lang::CommandCall& call, Context& ctx) {
     std::vector<formats::EsaCurve> curves;
   };
   std::vector<Source> sources;
-  for (const auto& id : ids) sources.push_back({id, curvesOf(*solutions::findSolution(ctx.database, id))});
+  for (const auto& id : ids) sources.push_back({id, solutions::esaCurves(*solutions::findSolution(ctx.database, id))});
   formats::EsaSelection sel;
   sel.runid = runids;
   for (const auto& f : esaFiles) sources.push_back({f, formats::readEsa(ctx.resolveFile(f), sel)});

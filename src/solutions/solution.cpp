@@ -182,6 +182,42 @@ std::shared_ptr<Solution> findSolution(const db::Database& database, const std::
   throw Error(msg);
 }
 
+std::vector<formats::EsaCurve> esaCurves(const Solution& s, const std::vector<std::string>& params, size_t first) {
+  std::vector<int> cols;
+  if (params.empty()) {
+    for (size_t j = 0; j < s.params.size(); ++j) cols.push_back(static_cast<int>(j));
+  } else {
+    for (const auto& n : params) {
+      int c = s.column(n);
+      if (c < 0) {
+        std::vector<std::string> names;
+        for (const auto& p : s.params) names.push_back(p.name);
+        std::string near = nearestName(n, names);
+        throw Error("solution '" + s.id + "' has no parameter '" + n + "'" +
+                    (near.empty() ? "" : "; did you mean '" + near + "'?"));
+      }
+      cols.push_back(c);
+    }
+  }
+  std::vector<formats::EsaCurve> out;
+  for (size_t k = first; k < s.curves.size(); ++k) {
+    const auto& c = s.curves[k];
+    formats::EsaCurve e;
+    e.runid = "mode_" + std::to_string(c.mode);
+    e.mode = c.mode;
+    e.cut = c.cut;
+    for (int j : cols) e.params.push_back({s.params[j].name, s.params[j].description, s.params[j].units});
+    e.values.resize(static_cast<Eigen::Index>(c.points.size()), static_cast<Eigen::Index>(cols.size()));
+    for (size_t i = 0; i < c.points.size(); ++i) {
+      for (size_t j = 0; j < cols.size(); ++j)
+        e.values(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c.points[i].values(cols[j]);
+      e.target.push_back(c.points[i].kind == PointKind::Target);
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 void registerSolutionKinds() { db::registerKind("solution", &Solution::read); }
 
 std::string gcSummary(const Eigen::VectorXcd& gc, int width, double floor) {

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "flaps/formats/esa.h"
+
 namespace fs = std::filesystem;
 
 TEST(VisDeck, SolutionPlotAndMatrixImage) {
@@ -22,7 +24,7 @@ TEST(VisDeck, SolutionPlotAndMatrixImage) {
   auto at = deck.find(marker);
   ASSERT_NE(at, std::string::npos);
   deck.insert(at, "vis { id=pk, x=vtas, y=growth, o=pk.html, ymin=-1, ymax=1 }\nvis { id=pk, x=vtas, y=(freq, log), o=pk.png }\n"
-                  "print { stif, matview, o=stif.png }\n");
+                  "print { stif, matview, o=stif.png }\nexport { id=pk, vtas, freq, growth }\n");
   fs::path dir = fs::temp_directory_path() / ("flaps_vis_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "deck.ax") << deck;
@@ -44,5 +46,13 @@ TEST(VisDeck, SolutionPlotAndMatrixImage) {
     f.read(sig, 8);
     EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
   }
+  // export{id=pk, vtas, freq, growth} (10.8.3) wrote pk.esa with those columns.
+  auto curves = flaps::formats::readEsa((dir / "pk.esa").string());
+  ASSERT_EQ(curves.size(), 2u);
+  ASSERT_EQ(curves[1].params.size(), 3u);
+  EXPECT_EQ(curves[1].params[2].name, "growth");
+  int targets = 0;
+  for (bool t : curves[1].target) targets += t;
+  EXPECT_EQ(targets, 1);
   fs::remove_all(dir);
 }

@@ -21,6 +21,7 @@
 
 #include "flaps/database/database.h"
 #include "flaps/database/object.h"
+#include "flaps/formats/esa.h"
 
 namespace flaps::solutions {
 
@@ -84,6 +85,12 @@ db::MatrixId targetId(const std::string& id);
 std::shared_ptr<Solution> findSolution(const db::Database& database, const std::string& id);
 
 void registerSolutionKinds();
+
+// The curves as ESA curves (run id mode_N, cut, target flags), with the
+// parameters named in `params` in that order (all when empty); an unknown
+// name is an error naming the solution. Curves are taken from index `first`.
+std::vector<formats::EsaCurve> esaCurves(const Solution& s, const std::vector<std::string>& params = {},
+                                         size_t first = 0);
 
 // The generalized-coordinate summary line of manual 10.4.2, e.g.
 //   "28 20(0.39) 19(0.32) 24(0.25)"  or  "[0.82383]28 20(0.39) ..."
