@@ -233,9 +233,9 @@ void writeAnimatedGif(const std::vector<Image>& frames, int delayCs, const std::
   if (frames.empty()) throw Error("no frames for animated GIF " + path);
   const int w = frames[0].width, h = frames[0].height;
   if (w <= 0 || h <= 0 || w > 65535 || h > 65535) throw Error("bad GIF frame size for " + path);
-  std::vector<uint8_t> o;
-  const char* sig = "GIF89a";
-  o.insert(o.end(), sig, sig + 6);
+  // Initialized rather than inserted: GCC 12 warns falsely (-Wstringop-overflow)
+  // on inserting into an empty vector here.
+  std::vector<uint8_t> o = {'G', 'I', 'F', '8', '9', 'a'};
   put16(o, w);
   put16(o, h);
   o.push_back(0xf7);  // global colour table, 8 bits colour resolution, 256 entries
