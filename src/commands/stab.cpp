@@ -547,7 +547,6 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   const bool printMatrices = std::find(printList.begin(), printList.end(), "matrices") != printList.end();
 
   size_t totalTargets = 0;
-  std::vector<std::string> goalMisses;
   std::map<std::string, double> goalBest;
 
   for (size_t c = 0; c < cuts.size(); ++c) {
@@ -633,84 +632,83 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
         modeNumbers.push_back(static_cast<int>(k + 1));
       }
     } else {
-    double v0 = vlim.lower;
-    if (v0 <= 0.0) v0 = vlim.lower + 1e-3 * (vlim.upper - vlim.lower);
-    auto activesAt = [&](double v, double omega, double sigma) {
-      Eigen::VectorXd a(3);
-      a(vi) = v;
-      a(fi) = omega;
-      a(gi) = sigmaActive ? sigma : 2.0 * sigma / omega;
-      return a;
-    };
-    MatrixXcd M, C, K;
-    dm.quadratic(activesAt(v0, std::max(region.lower, 1e-3), 0.0), M, C, K);
-    if (printMatrices) {
-      out << "Mass (reduced):\n" << M << "\nDamping (reduced):\n" << C << "\nStiffness + aero (reduced):\n" << K << '\n';
-    }
-    auto roots = solvers::selectRoots(solvers::quadraticRoots(M, C, K), std::max(region.lower, 0.0), region.upper);
-    solvers::CharacteristicFunction charFn = [&](cplx s, MatrixXcd& D, MatrixXcd& dDs, MatrixXcd& dDw) {
-      const double omega = s.imag(), sigma = s.real();
-      std::vector<MatrixXcd> dD;
-      dm.evaluate(activesAt(v0, omega, sigma), D, dD);
-      if (sigmaActive) {
-        dDs = dD[gi];
-        dDw = dD[fi];
-      } else {
-        dDs = dD[gi] * (2.0 / omega);
-        dDw = dD[fi] - dD[gi] * (2.0 * sigma / (omega * omega));
+      double v0 = vlim.lower;
+      if (v0 <= 0.0) v0 = vlim.lower + 1e-3 * (vlim.upper - vlim.lower);
+      auto activesAt = [&](double v, double omega, double sigma) {
+        Eigen::VectorXd a(3);
+        a(vi) = v;
+        a(fi) = omega;
+        a(gi) = sigmaActive ? sigma : 2.0 * sigma / omega;
+        return a;
+      };
+      MatrixXcd M, C, K;
+      dm.quadratic(activesAt(v0, std::max(region.lower, 1e-3), 0.0), M, C, K);
+      if (printMatrices) {
+        out << "Mass (reduced):\n" << M << "\nDamping (reduced):\n" << C << "\nStiffness + aero (reduced):\n" << K << '\n';
       }
-    };
-    std::vector<solvers::FlutterStart> starts;
-    std::vector<double> startFreqs;
-    for (const auto& r : roots) {
-      if (r.s.imag() <= 0.0) continue;
-      auto corr = solvers::correctRoot(charFn, r.s, r.q);
-      if (!corr.converged) {
-        *ctx.err << "stab: warning: start point near " << fmt(r.s.imag() / (2.0 * M_PI))
-                 << " Hz did not converge; skipped\n";
-        continue;
+      auto roots = solvers::selectRoots(solvers::quadraticRoots(M, C, K), std::max(region.lower, 0.0), region.upper);
+      solvers::CharacteristicFunction charFn = [&](cplx s, MatrixXcd& D, MatrixXcd& dDs, MatrixXcd& dDw) {
+        const double omega = s.imag(), sigma = s.real();
+        std::vector<MatrixXcd> dD;
+        dm.evaluate(activesAt(v0, omega, sigma), D, dD);
+        if (sigmaActive) {
+          dDs = dD[gi];
+          dDw = dD[fi];
+        } else {
+          dDs = dD[gi] * (2.0 / omega);
+          dDw = dD[fi] - dD[gi] * (2.0 * sigma / (omega * omega));
+        }
+      };
+      std::vector<solvers::FlutterStart> starts;
+      std::vector<double> startFreqs;
+      for (const auto& r : roots) {
+        if (r.s.imag() <= 0.0) continue;
+        auto corr = solvers::correctRoot(charFn, r.s, r.q);
+        if (!corr.converged) {
+          *ctx.err << "stab: warning: start point near " << fmt(r.s.imag() / (2.0 * M_PI))
+                   << " Hz did not converge; skipped\n";
+          continue;
+        }
+        const double w = corr.s.imag();
+        if (w < region.lower || w > region.upper) continue;
+        bool dup = false;
+        for (double f : startFreqs) dup = dup || std::fabs(f - w) <= 1e-6 * std::max(1.0, std::fabs(w));
+        if (dup) continue;
+        startFreqs.push_back(w);
+        starts.push_back({activesAt(v0, w, corr.s.real()), corr.q});
       }
-      const double w = corr.s.imag();
-      if (w < region.lower || w > region.upper) continue;
-      bool dup = false;
-      for (double f : startFreqs) dup = dup || std::fabs(f - w) <= 1e-6 * std::max(1.0, std::fabs(w));
-      if (dup) continue;
-      startFreqs.push_back(w);
-      starts.push_back({activesAt(v0, w, corr.s.real()), corr.q});
-    }
-    // Modes are numbered by increasing frequency of their start points.
-    std::vector<size_t> order(starts.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return startFreqs[a] < startFreqs[b]; });
-    std::vector<solvers::FlutterStart> chosen;
-    for (size_t k = 0; k < order.size(); ++k) {
-      const int mode = static_cast<int>(k + 1);
-      if (!modesOpt.empty() && std::find(modesOpt.begin(), modesOpt.end(), mode) == modesOpt.end()) continue;
-      chosen.push_back(starts[order[k]]);
-      modeNumbers.push_back(mode);
-    }
-    if (chosen.empty()) {
-      *ctx.err << "stab: warning: no start points found in the start region\n";
-    }
+      // Modes are numbered by increasing frequency of their start points.
+      std::vector<size_t> order(starts.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return startFreqs[a] < startFreqs[b]; });
+      std::vector<solvers::FlutterStart> chosen;
+      for (size_t k = 0; k < order.size(); ++k) {
+        const int mode = static_cast<int>(k + 1);
+        if (!modesOpt.empty() && std::find(modesOpt.begin(), modesOpt.end(), mode) == modesOpt.end()) continue;
+        chosen.push_back(starts[order[k]]);
+        modeNumbers.push_back(mode);
+      }
+      if (chosen.empty()) {
+        *ctx.err << "stab: warning: no start points found in the start region\n";
+      }
 
-    auto topt = trackOptions(v0);
-    double fscale = 1.0;
-    for (double f : startFreqs) fscale = std::max(fscale, std::fabs(f));
-    topt.scales(fi) = fscale;
-    // Growth rates of well-damped modes reach tens; a unit scale would spend
-    // most of the arc length (and the step budget) on them.
-    topt.scales(gi) = sigmaActive ? fscale : 10.0;
+      auto topt = trackOptions(v0);
+      double fscale = 1.0;
+      for (double f : startFreqs) fscale = std::max(fscale, std::fabs(f));
+      topt.scales(fi) = fscale;
+      // Growth rates of well-damped modes reach tens; a unit scale would spend
+      // most of the arc length (and the step budget) on them.
+      topt.scales(gi) = sigmaActive ? fscale : 10.0;
 
-    if (ctx.stderrIsTerminal)
-      *ctx.err << "stab: tracking " << chosen.size() << " modes" << (multi.empty() ? "" : " in cut " + std::to_string(cutNumber))
-               << "...\r" << std::flush;
-    curves = solvers::trackFlutter(dm, chosen, topt);
-    if (ctx.stderrIsTerminal) *ctx.err << std::string(60, ' ') << "\r" << std::flush;
+      if (ctx.stderrIsTerminal)
+        *ctx.err << "stab: tracking " << chosen.size() << " modes" << (multi.empty() ? "" : " in cut " + std::to_string(cutNumber))
+                 << "...\r" << std::flush;
+      curves = solvers::trackFlutter(dm, chosen, topt);
+      if (ctx.stderrIsTerminal) *ctx.err << std::string(60, ' ') << "\r" << std::flush;
     }
 
     // Record every point with every parameter the table can derive.
     StabMatrix evaluator(dm);
-    std::vector<std::string> columns;
     for (size_t k = 0; k < curves.size(); ++k) {
       const auto& fc = curves[k];
       solutions::SolutionCurve sc;

@@ -13,6 +13,7 @@
 #include "flaps/commands/command.h"
 #include "flaps/database/savefile.h"
 #include "flaps/solutions/solution.h"
+#include "run_apex.h"
 
 namespace fs = std::filesystem;
 
@@ -35,15 +36,11 @@ TEST(StabHa145b, PkTracksAllTenModesWithoutSwitching) {
           "       vtas[0:2500], freq[0.01:100], print=nogc }\n"
           "save { id=pk, o=pk.sf }\nend\n";
 
-  fs::path dir = fs::temp_directory_path() / ("flaps_ha145b_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::ofstream(dir / "deck.ax") << deck.str();
-  std::string cmd = "cd '" + dir.string() + "' && '" + FLAPS_APEX + "' deck.ax > out.txt 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream in(dir / "out.txt");
-  std::stringstream log;
-  log << in.rdbuf();
-  ASSERT_EQ(status, 0) << log.str();
+  flaps::testing::ScratchDir scratch("ha145b");
+  const fs::path& dir = scratch.path();
+  auto run = flaps::testing::runApex(dir, deck.str());
+  std::stringstream log(run.output);
+  ASSERT_EQ(run.status, 0) << log.str();
 
   flaps::commands::Registry::instance();  // registers the solution kind for reading
   auto entries = flaps::db::readSavefile((dir / "pk.sf").string());
@@ -70,5 +67,4 @@ TEST(StabHa145b, PkTracksAllTenModesWithoutSwitching) {
     EXPECT_GT(worst, 0.9) << "mode " << c.mode;
   }
   EXPECT_GE(reachedMax, 8);
-  fs::remove_all(dir);
 }

@@ -11,32 +11,13 @@
 #include <sstream>
 #include <string>
 
+#include "run_apex.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kData = fs::path(FLAPS_SHARED_DATA) / "typsec";
-
-struct Run {
-  int status = -1;
-  std::string output;
-};
-
-// Runs apex on a deck in a fresh directory and captures stdout and stderr.
-Run runDeck(const std::string& name, const std::string& deck) {
-  fs::path dir = fs::temp_directory_path() / ("flaps_stab_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::ofstream(dir / "deck.ax") << deck;
-  std::string cmd = "cd '" + dir.string() + "' && '" + FLAPS_APEX + "' deck.ax > out.txt 2>&1";
-  Run r;
-  r.status = std::system(cmd.c_str());
-  std::ifstream in(dir / "out.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  fs::remove_all(dir);
-  return r;
-}
 
 std::string importAll(bool withRfr) {
   std::string text;
@@ -71,7 +52,8 @@ void checkFlutter(const std::string& name, bool withRfr) {
                      "if (v.size() != 1) exit(3);\n"
                      "cout << \"flutter speed \" << v[0] << \" knots, frequency \" << f[0] << \" Hz\" << endl;\n"
                      "end\n";
-  Run r = runDeck(name, deck);
+  flaps::testing::ScratchDir dir("stab_" + name);
+  auto r = flaps::testing::runApex(dir.path(), deck);
   ASSERT_EQ(r.status, 0) << r.output;
   double v = 0, f = 0;
   ASSERT_TRUE(parseResult(r.output, v, f)) << r.output;

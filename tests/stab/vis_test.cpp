@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "flaps/formats/esa.h"
+#include "run_apex.h"
 
 namespace fs = std::filesystem;
 
@@ -25,15 +26,10 @@ TEST(VisDeck, SolutionPlotAndMatrixImage) {
   ASSERT_NE(at, std::string::npos);
   deck.insert(at, "vis { id=pk, x=vtas, y=growth, o=pk.html, ymin=-1, ymax=1 }\nvis { id=pk, x=vtas, y=(freq, log), o=pk.png }\n"
                   "print { stif, matview, o=stif.png }\nexport { id=pk, vtas, freq, growth }\n");
-  fs::path dir = fs::temp_directory_path() / ("flaps_vis_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::ofstream(dir / "deck.ax") << deck;
-  std::string cmd = "cd '" + dir.string() + "' && '" + FLAPS_APEX + "' deck.ax > out.txt 2>&1";
-  int status = std::system(cmd.c_str());
-  std::ifstream log(dir / "out.txt");
-  std::stringstream out;
-  out << log.rdbuf();
-  ASSERT_EQ(status, 0) << out.str();
+  flaps::testing::ScratchDir scratch("vis");
+  const fs::path& dir = scratch.path();
+  auto run = flaps::testing::runApex(dir, deck);
+  ASSERT_EQ(run.status, 0) << run.output;
   std::ifstream html(dir / "pk.html");
   std::stringstream page;
   page << html.rdbuf();
@@ -54,5 +50,4 @@ TEST(VisDeck, SolutionPlotAndMatrixImage) {
   int targets = 0;
   for (bool t : curves[1].target) targets += t;
   EXPECT_EQ(targets, 1);
-  fs::remove_all(dir);
 }
