@@ -4,6 +4,8 @@
 
 #include "commands/print.h"
 #include "flaps/formats/detect.h"
+#include "flaps/formats/esa.h"
+#include "flaps/solutions/solution.h"
 #include "flaps/formats/universal.h"
 
 namespace flaps::commands {
@@ -46,12 +48,44 @@ std::vector<db::Entry> nodalSetEntries(const formats::NodalSet& s, int set) {
   return out;
 }
 
+// An ESA file as a solution (10.12.2): curves and parameters as written, no
+// generalized coordinates. Target points keep their flag; the file does not say
+// which parameter reached its target, so they answer for any (decisions.md
+// checkTarget/targetValues).
+std::shared_ptr<solutions::Solution> esaSolution(const std::vector<formats::EsaCurve>& curves, const std::string& id) {
+  auto sol = std::make_shared<solutions::Solution>();
+  sol->id = id;
+  for (const auto& c : curves)
+    for (const auto& p : c.params)
+      if (sol->column(p.name) < 0) sol->params.push_back({p.name, p.description, p.units});
+  for (const auto& c : curves) {
+    solutions::SolutionCurve sc;
+    sc.mode = c.mode;
+    sc.cut = c.cut;
+    sc.termination = "imported from an ESA file";
+    for (int i = 0; i < c.rows(); ++i) {
+      solutions::SolutionPoint sp;
+      sp.values = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(sol->params.size()), std::nan(""));
+      for (size_t j = 0; j < c.params.size(); ++j)
+        sp.values(sol->column(c.params[j].name)) = c.values(i, static_cast<Eigen::Index>(j));
+      if (static_cast<size_t>(i) < c.target.size() && c.target[static_cast<size_t>(i)])
+        sp.kind = solutions::PointKind::Target;
+      sc.points.push_back(std::move(sp));
+    }
+    sol->curves.push_back(std::move(sc));
+  }
+  return sol;
+}
+
 }  // namespace
 
 std::vector<lang::OptionInfo> ImportCommand::options() const {
   return {{"i", "file to import (or give the file name alone)"},
           {"format", "mm, output4, dmig, matlab, universal (default: from the extension or contents)"},
-          {"set", "Universal files: the N of nodes,set=N ... (default 1)"}};
+          {"set", "Universal files: the N of nodes,set=N ... (default 1)"},
+          {"id", "ESA files: the solution id (default: the file's base name)"},
+          {"runid", "ESA files: run ids to import (regular expressions)"},
+          {"param", "ESA files: parameters to import (regular expressions)"}};
 }
 
 void ImportCommand::run(const lang::CommandCall& call, Context& ctx) {
@@ -72,6 +106,10 @@ void ImportCommand::run(const lang::CommandCall& call, Context& ctx) {
   }
   int64_t set = opts.getInt("set", 1);
   io.set = static_cast<int>(set);
+  const std::string esaId = opts.getString("id", "");
+  formats::EsaSelection esaSelect;
+  esaSelect.runid = opts.getStringList("runid");
+  esaSelect.param = opts.getStringList("param");
   for (const lang::Option* o : opts.unused()) {
     if (o->form != lang::Option::Form::Keyword || o->value) continue;
     for (const auto& p : lang::toStringList(o->key)) files.emplace_back(p, o->key.loc);
@@ -85,7 +123,12 @@ void ImportCommand::run(const lang::CommandCall& call, Context& ctx) {
     try {
       if (!std::filesystem::exists(path)) throw Error("import: no such file \"" + name + "\"");
       formats::Format f = io.format != formats::Format::Unknown ? io.format : formats::detectFormat(path);
-      if (f == formats::Format::Universal) {
+      if (f == formats::Format::Esa) {
+        const std::string id = esaId.empty() ? std::filesystem::path(name).stem().string() : esaId;
+        auto sol = esaSolution(formats::readEsa(path, esaSelect), id);
+        entries.push_back({solutions::solutionId(id), sol});
+        entries.push_back({solutions::targetId(id), std::make_shared<db::Matrix>(sol->targetMatrix())});
+      } else if (f == formats::Format::Universal) {
         entries = nodalSetEntries(formats::readUniversal(path, io.universal), io.set);
       } else {
         formats::ImportOptions one = io;

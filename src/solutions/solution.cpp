@@ -21,7 +21,8 @@ std::vector<const SolutionPoint*> Solution::targets(const std::string& tparam) c
   std::vector<const SolutionPoint*> out;
   for (const auto& c : curves)
     for (const auto& p : c.points)
-      if (p.kind == PointKind::Target && (tparam.empty() || p.targetParam == tparam))
+      // An empty targetParam (targets imported from ESA files) answers for any.
+      if (p.kind == PointKind::Target && (tparam.empty() || p.targetParam.empty() || p.targetParam == tparam))
         out.push_back(&p);
   return out;
 }

@@ -25,7 +25,10 @@ TEST(VisDeck, SolutionPlotAndMatrixImage) {
   auto at = deck.find(marker);
   ASSERT_NE(at, std::string::npos);
   deck.insert(at, "vis { id=pk, x=vtas, y=growth, o=pk.html, ymin=-1, ymax=1 }\nvis { id=pk, x=vtas, y=(freq, log), o=pk.png }\n"
-                  "print { stif, matview, o=stif.png }\nexport { id=pk, vtas, freq, growth }\n");
+                  "print { stif, matview, o=stif.png }\nexport { id=pk, vtas, freq, growth }\n"
+                  "import { pk.esa, id=again, runid=mode_2 }\n"
+                  "if (!checkTarget(\"again\", \"growth\", \"vtas\", targetValues(\"pk\", \"growth\", \"vtas\"), 12)) exit(5);\n"
+                  "vis { id=again, x=vtas, y=freq, o=again.svg }\n");
   flaps::testing::ScratchDir scratch("vis");
   const fs::path& dir = scratch.path();
   auto run = flaps::testing::runApex(dir, deck);
