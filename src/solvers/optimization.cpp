@@ -30,9 +30,14 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+// A held bound is released only when the free direction leaves it clearly
+// (a component of the unit direction); round-off must not make the path chatter.
+constexpr double kReleaseTolerance = 1e-6;
+
 struct Held {
   int index;
   double value;
+  bool lower;  // held at its lower bound (else at its upper one)
 };
 
 class Path {
@@ -59,6 +64,33 @@ class Path {
 
   // Projected gradient of the objective.
   VectorXd gradient(const MatrixXd& Z) const { return Z * Z.row(o_.objective).transpose(); }
+
+  // A held bound the steepest direction would now leave for the interior (the
+  // sign of its multiplier has changed: the valley rose above the face, say);
+  // -1 when every held bound still presses. Of several, the one whose free
+  // direction moves into the interior fastest.
+  int releasable(const VectorXd& x, double dir) {
+    int best = -1;
+    double fastest = 0.0;
+    const std::vector<Held> all = held_;
+    for (size_t k = 0; k < all.size(); ++k) {
+      held_ = all;
+      held_.erase(held_.begin() + static_cast<std::ptrdiff_t>(k));
+      const MatrixXd Z = tangentBasis(x);
+      if (Z.cols() == 0) continue;
+      const VectorXd g = gradient(Z);
+      const double gn = g.norm();
+      if (gn <= o_.gradientTolerance) continue;
+      // Rate at which the free steepest direction moves the unknown off its bound.
+      const double inward = (all[k].lower ? 1.0 : -1.0) * dir * g(all[k].index) / gn;
+      if (inward > std::max(fastest, kReleaseTolerance)) {
+        fastest = inward;
+        best = static_cast<int>(k);
+      }
+    }
+    held_ = all;
+    return best;
+  }
 
   // Newton on f(y) = 0, held bounds, Z^T (y - (x + h t)) = 0.
   bool correct(const VectorXd& x, const VectorXd& t, const MatrixXd& Z, double h, VectorXd& y, int& iterations) {
@@ -124,6 +156,13 @@ class Path {
     MatrixXd Zend;
     bool reuse = false;
     for (int step = 0; step < o_.maxstep; ++step) {
+      if (!held_.empty()) {
+        const int k = releasable(x, dir);
+        if (k >= 0) {
+          held_.erase(held_.begin() + k);
+          reuse = false;
+        }
+      }
       const MatrixXd Z = reuse ? Zend : tangentBasis(x);
       if (Z.cols() == 0) {
         out.reason = PathEnd::Corner;
@@ -220,6 +259,8 @@ class Path {
       }
       std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       for (auto& f : found) out.points.push_back(std::move(f.second));
+      // Stationary on the face of a held bound that the free path would leave: not an optimum.
+      if (stationary && !held_.empty() && releasable(yend, dir) >= 0) stationary = false;
       if (hopt >= 0.0 && stationary) {
         out.points.push_back({yend, PathPointKind::Optimum, o_.objective});
         out.reason = PathEnd::Optimum;
@@ -233,7 +274,9 @@ class Path {
           out.reason = PathEnd::ObjectiveLimit;
           return out;
         }
-        held_.push_back({boundHit, boundValue});
+        bool lower = false;
+        for (const auto& b : o_.bounds) lower = lower || (b.index == boundHit && b.lower == boundValue);
+        held_.push_back({boundHit, boundValue, lower});
       } else {
         out.points.push_back({yend, PathPointKind::Regular, -1});
       }

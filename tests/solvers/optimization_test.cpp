@@ -230,3 +230,52 @@ TEST(SteepestPath, ObjectiveLimitIsNotAnOptimum) {
   EXPECT_NEAR(path.points.back().x(2), 0.5, 1e-12);
   EXPECT_NEAR(path.points.back().x.squaredNorm(), 1.0, 1e-10);
 }
+
+namespace {
+
+// The graph z = phi(x, y) = (x - 3)^2 + 10 (y - s(x))^2 of a valley whose floor
+// y = s(x) = x - 2 lies below y = 0 for x < 2 and above it after; the lowest point is (3, 1, 0).
+class Valley : public ManifoldProblem {
+ public:
+  int unknowns() const override { return 3; }
+  int equations() const override { return 1; }
+  static double floorAt(double x) { return x - 2.0; }
+  void residual(const Eigen::VectorXd& v, Eigen::VectorXd& f) override {
+    f.resize(1);
+    const double d = v(1) - floorAt(v(0));
+    f(0) = v(2) - (v(0) - 3.0) * (v(0) - 3.0) - 10.0 * d * d;
+  }
+  void jacobian(const Eigen::VectorXd& v, Eigen::MatrixXd& J) override {
+    const double d = v(1) - floorAt(v(0));
+    J.resize(1, 3);
+    J(0, 0) = -2.0 * (v(0) - 3.0) + 20.0 * d;
+    J(0, 1) = -20.0 * d;
+    J(0, 2) = 1.0;
+  }
+};
+
+}  // namespace
+
+TEST(SteepestPath, HeldBoundIsReleasedWhereTheValleyRisesAboveIt) {
+  // Minimize z with y >= 0. The path meets y = 0 while the floor is below it, slides
+  // along the face, and must leave it once the floor rises above it (x > 2): the optimum
+  // is the free minimum (3, 1, 0), not the minimum along the face (23/11, 0, 10/11).
+  Valley v;
+  SteepestPathOptions o;
+  o.objective = 2;
+  o.direction = -1;
+  o.bounds.push_back({1, 0.0, 10.0});
+  Eigen::Vector3d start(0.0, 1.0, 0.0);
+  const double d = start(1) - Valley::floorAt(start(0));
+  start(2) = 9.0 + 10.0 * d * d;
+  o.maxstep = 5000;
+  auto path = traceSteepest(v, start, o);
+  ASSERT_EQ(path.reason, PathEnd::Optimum) << path.message;
+  int bounds = 0;
+  for (const auto& p : path.points) bounds += p.kind == PathPointKind::Bound;
+  EXPECT_GE(bounds, 1);  // the face was reached and held for a while
+  const auto& end = path.points.back().x;
+  EXPECT_NEAR(end(0), 3.0, 1e-5);
+  EXPECT_NEAR(end(1), 1.0, 1e-5);
+  EXPECT_NEAR(end(2), 0.0, 1e-9);
+}

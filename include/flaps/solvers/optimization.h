@@ -14,7 +14,10 @@
 // Bounds on unknowns: when a step would leave [lower, upper] of some unknown,
 // the crossing is located and the unknown is held at its bound from then on
 // (a row e_b^T joins J), so the path slides along the face of the feasible box
-// in the direction of steepest change that the bound allows. The path ends
+// in the direction of steepest change that the bound allows. A held bound is
+// released as soon as the steepest direction without it points back into the
+// box (its Lagrange multiplier changes sign: active-set logic), so a path that
+// slid along a face leaves it where the valley rises above it. The path ends
 //  - at an optimum: |g| vanishes, or g reverses along the step (located by the
 //    secant method on g(y(h)) . t = 0) and is (nearly) zero there, i.e. x_o is
 //    stationary on M restricted to the bounds held. A reversal with g still
