@@ -14,6 +14,7 @@
 #include "flaps/formats/universal.h"
 #include "flaps/visualization/animode.h"
 #include "flaps/visualization/matview.h"
+#include "flaps/visualization/curve_plot.h"
 #include "flaps/visualization/plot.h"
 
 namespace flaps::visualization {
@@ -77,16 +78,11 @@ int guarded(const char* cmd, F&& body) {
   }
 }
 
-std::string axisText(const formats::EsaParameter& p) {
-  std::string s = p.description.empty() ? p.name : p.description;
-  if (!p.units.empty() && p.units != "-") s += " (" + p.units + ")";
-  return s;
-}
-
 const char* kVisUsage =
-    "usage: apex vis -x xpar -y ypar [options] file(s)\n"
+    "usage: apex vis [-x xpar] [-y ypar] [options] file(s)\n"
     "  -x name|log  -y list|log  -xmin n -xmax n -ymin n -ymax n\n"
-    "  -r runids  -color  -title text  -size WxH  -o file (or o=file; .png .svg .pdf .html)\n";
+    "  -r runids  -color  -panels  -title text  -size WxH  -o file (or o=file; .png .svg .pdf .html)\n"
+    "  without -y: the V-g/V-f pair (damping and frequency against speed) in two panels\n";
 
 }  // namespace
 
@@ -138,10 +134,9 @@ std::vector<std::string> expandList(const std::string& text) {
 
 int visMain(int argc, char** argv) {
   return guarded("vis", [&]() -> int {
-    Plot plot;
+    CurvePlotRequest request;
     std::vector<std::string> xs, ys, runids, files;
     std::optional<double> xmin, xmax, ymin, ymax;
-    bool fileColor = false;
     std::string out;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -157,74 +152,44 @@ int visMain(int argc, char** argv) {
       else if (a == "-xmax") xmax = number(a, value());
       else if (a == "-ymin") ymin = number(a, value());
       else if (a == "-ymax") ymax = number(a, value());
-      else if (a == "-color" || a == "-colour") fileColor = true;
-      else if (a == "-title") plot.title = value();
-      else if (a == "-size") parseSize(value(), plot.width, plot.height);
+      else if (a == "-color" || a == "-colour") request.colourPerSet = true;
+      else if (a == "-panels") request.panels = true;
+      else if (a == "-title") request.title = value();
+      else if (a == "-size") parseSize(value(), request.width, request.height);
       else if (a == "-o") out = value();
       else if (a.rfind("o=", 0) == 0) out = a.substr(2);
       else if (a.size() > 1 && a[0] == '-') throw Usage("unknown option " + a);
       else files.push_back(a);
     }
     for (auto* list : {&xs, &ys}) {
-      Axis& ax = list == &xs ? plot.x : plot.y;
+      bool& log = list == &xs ? request.xlog : request.ylog;
       for (auto it = list->begin(); it != list->end();)
-        if (*it == "log") { ax.log = true; it = list->erase(it); } else ++it;
+        if (*it == "log") { log = true; it = list->erase(it); } else ++it;
     }
-    if (xs.size() != 1) throw Usage(xs.empty() ? "-x is required" : "only one x parameter can be plotted");
-    if (ys.empty()) throw Usage("-y is required");
+    if (xs.size() > 1) throw Usage("only one x parameter can be plotted");
     if (files.empty()) throw Usage("no ESA files given");
     if (xmin.has_value() != xmax.has_value()) throw Usage("-xmin and -xmax go together");
     if (ymin.has_value() != ymax.has_value()) throw Usage("-ymin and -ymax go together");
-    plot.x.min = xmin;
-    plot.x.max = xmax;
-    plot.y.min = ymin;
-    plot.y.max = ymax;
-    const std::string& xp = xs[0];
+    if (!xs.empty()) request.x = xs[0];
+    request.y = ys;
+    request.xRange.min = xmin;
+    request.xRange.max = xmax;
+    request.yRange.min = ymin;
+    request.yRange.max = ymax;
 
     formats::EsaSelection sel;
     sel.runid = runids;
-    std::optional<formats::EsaParameter> xpar;
-    std::vector<std::optional<formats::EsaParameter>> ypar(ys.size());
-    int curves = 0;
-    for (size_t f = 0; f < files.size(); ++f) {
-      std::string path = files[f];
+    std::vector<CurveSet> sets;
+    for (const auto& file : files) {
+      std::string path = file;
       if (!exists(path) && exists(path + ".esa")) path += ".esa";
-      const auto data = formats::readEsa(path, sel);
-      for (const auto& c : data) {
-        const int xc = c.column(xp);
-        if (xc < 0) continue;
-        if (!xpar) xpar = c.params[static_cast<size_t>(xc)];
-        for (size_t k = 0; k < ys.size(); ++k) {
-          const int yc = c.column(ys[k]);
-          if (yc < 0) continue;
-          if (!ypar[k]) ypar[k] = c.params[static_cast<size_t>(yc)];
-          Series s;
-          s.label = c.label();
-          if (ys.size() > 1) s.label += ": " + ys[k];
-          if (files.size() > 1) s.label += " [" + baseName(path) + "]";
-          for (int i = 0; i < c.rows(); ++i) {
-            s.x.push_back(c.values(i, xc));
-            s.y.push_back(c.values(i, yc));
-          }
-          s.target = c.target;
-          for (const auto& p : c.params) s.columns.push_back(p.units.empty() ? p.name : p.name + " (" + p.units + ")");
-          s.values = c.values;
-          if (fileColor) s.color = curveColor(static_cast<int>(f));
-          plot.series.push_back(std::move(s));
-          ++curves;
-        }
-      }
+      sets.push_back({baseName(path), formats::readEsa(path, sel)});
     }
-    if (curves == 0)
-      throw Error("no curve in the file(s) has both " + xp + " and the y parameter(s)" +
-                  (runids.empty() ? std::string() : std::string(" among the selected run ids")));
-    plot.x.label = axisText(*xpar);
-    std::string yl;
-    for (size_t k = 0; k < ys.size(); ++k)
-      if (ypar[k]) yl += (yl.empty() ? "" : ", ") + axisText(*ypar[k]);
-    plot.y.label = yl;
+    const Figure fig = curveFigure(sets, request);
     if (out.empty()) out = baseName(files[0]) + ".png";
-    renderPlot(plot, out);
+    writeFigure(fig, out);
+    size_t curves = 0;
+    for (const auto& p : fig.panels) curves += p.series.size();
     std::cout << "vis: " << curves << " curve" << (curves == 1 ? "" : "s") << " written to " << out << "\n";
     return 0;
   });

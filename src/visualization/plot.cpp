@@ -70,51 +70,6 @@ Ticks axisTicks(const Axis& a, const std::vector<double>& data, const char* whic
 
 constexpr double kFont = 13, kTitleFont = 15, kLegendRow = 17;
 
-}  // namespace
-
-Frame layout(const Plot& plot) {
-  Frame f;
-  std::vector<double> xs, ys;
-  for (const auto& s : plot.series) {
-    const size_t n = std::min(s.x.size(), s.y.size());
-    for (size_t i = 0; i < n; ++i) {
-      // Auto ranges use only points that can be drawn on both axes.
-      if (usable(s.x[i], plot.x.log) && usable(s.y[i], plot.y.log)) {
-        xs.push_back(s.x[i]);
-        ys.push_back(s.y[i]);
-      }
-    }
-  }
-  f.xt = axisTicks(plot.x, xs, "x");
-  f.yt = axisTicks(plot.y, ys, "y");
-  f.xlog = plot.x.log;
-  f.ylog = plot.y.log;
-
-  detail::TextMeasure m;
-  double ytw = 0;
-  for (const auto& l : f.yt.labels) ytw = std::max(ytw, m.width(l, kFont));
-  double legendW = 0;
-  for (const auto& s : plot.series) legendW = std::max(legendW, m.width(s.label, kFont));
-  const double ylabel = plot.y.label.empty() ? 0 : kFont + 10;
-  f.left = 12 + ylabel + ytw + 8;
-  f.top = plot.title.empty() ? 16 : 16 + kTitleFont + 10;
-  const double bottom = 12 + kFont + 8 + (plot.x.label.empty() ? 0 : kFont + 10);
-  double right = 20;
-  if (!plot.series.empty()) {
-    const double avail = std::max(1.0, plot.height - f.top - bottom);
-    const int perCol = std::max(1, static_cast<int>(avail / kLegendRow));
-    const int cols = (static_cast<int>(plot.series.size()) + perCol - 1) / perCol;
-    right = 16 + cols * (legendW + 40);
-  }
-  f.width = std::max(40.0, plot.width - f.left - right);
-  f.height = std::max(40.0, plot.height - f.top - bottom);
-  return f;
-}
-
-namespace {
-
-void setColor(cairo_t* cr, const Rgb& c) { cairo_set_source_rgb(cr, c.r, c.g, c.b); }
-
 // Liang-Barsky clipping of a segment to a rectangle; false when it misses.
 bool clipSegment(double& x0, double& y0, double& x1, double& y1, double l, double t, double r,
                  double b) {
@@ -139,6 +94,124 @@ bool clipSegment(double& x0, double& y0, double& x1, double& y1, double l, doubl
   return true;
 }
 
+// Indexes of the series the legend lists: those that show inside the frame.
+std::vector<size_t> legendEntries(const Plot& plot, const Frame& f) {
+  std::vector<size_t> shown;
+  if (!plot.legend) return shown;
+  for (size_t k = 0; k < plot.series.size(); ++k)
+    if (visibleIn(plot.series[k], f)) shown.push_back(k);
+  return shown;
+}
+
+}  // namespace
+
+bool visibleIn(const Series& s, const Frame& f) {
+  const size_t n = std::min(s.x.size(), s.y.size());
+  const double l = f.left, t = f.top, r = f.left + f.width, b = f.top + f.height;
+  auto device = [&](size_t i, double& X, double& Y) {
+    if (!usable(s.x[i], f.xlog) || !usable(s.y[i], f.ylog)) return false;
+    X = f.px(s.x[i]);
+    Y = f.py(s.y[i]);
+    return true;
+  };
+  double X0 = 0, Y0 = 0;
+  bool prev = false;
+  for (size_t i = 0; i < n; ++i) {
+    double X1 = 0, Y1 = 0;
+    const bool ok = device(i, X1, Y1);
+    if (ok && X1 >= l && X1 <= r && Y1 >= t && Y1 <= b) return true;
+    if (ok && prev) {
+      double a = X0, c = Y0, d = X1, e = Y1;
+      if (clipSegment(a, c, d, e, l, t, r, b)) return true;
+    }
+    prev = ok;
+    X0 = X1;
+    Y0 = Y1;
+  }
+  return false;
+}
+
+Frame layout(const Plot& plot) {
+  Frame f;
+  std::vector<double> xs, ys;
+  for (const auto& s : plot.series) {
+    const size_t n = std::min(s.x.size(), s.y.size());
+    for (size_t i = 0; i < n; ++i) {
+      // Auto ranges use only points that can be drawn on both axes.
+      if (usable(s.x[i], plot.x.log) && usable(s.y[i], plot.y.log)) {
+        xs.push_back(s.x[i]);
+        ys.push_back(s.y[i]);
+      }
+    }
+  }
+  f.xt = axisTicks(plot.x, xs, "x");
+  f.yt = axisTicks(plot.y, ys, "y");
+  f.xlog = plot.x.log;
+  f.ylog = plot.y.log;
+
+  // Which curves show depends only on the ranges, so a unit frame decides it.
+  f.width = f.height = 1;
+  const std::vector<size_t> shown = legendEntries(plot, f);
+
+  detail::TextMeasure m;
+  double ytw = 0;
+  for (const auto& l : f.yt.labels) ytw = std::max(ytw, m.width(l, kFont));
+  double legendW = 0;
+  for (size_t k : shown) legendW = std::max(legendW, m.width(plot.series[k].label, kFont));
+  const double ylabel = plot.y.label.empty() ? 0 : kFont + 10;
+  f.left = 12 + ylabel + ytw + 8;
+  f.top = plot.title.empty() ? 16 : 16 + kTitleFont + 10;
+  const double bottom = 12 + kFont + 8 + (plot.x.label.empty() ? 0 : kFont + 10);
+  double right = 20;
+  if (!shown.empty()) {
+    const double avail = std::max(1.0, plot.height - f.top - bottom);
+    const int perCol = std::max(1, static_cast<int>(avail / kLegendRow));
+    const int cols = (static_cast<int>(shown.size()) + perCol - 1) / perCol;
+    right = 16 + cols * (legendW + 40);
+  }
+  f.width = std::max(40.0, plot.width - f.left - right);
+  f.height = std::max(40.0, plot.height - f.top - bottom);
+  return f;
+}
+
+namespace {
+
+void setColor(cairo_t* cr, const Rgb& c) { cairo_set_source_rgb(cr, c.r, c.g, c.b); }
+
+// Line styles tell cuts apart where colours tell modes apart.
+void setDash(cairo_t* cr, int style) {
+  static const double dashed[] = {7, 4}, dotted[] = {1.6, 3.2}, dashDot[] = {8, 3, 1.6, 3};
+  switch (((style % 4) + 4) % 4) {
+    case 1: cairo_set_dash(cr, dashed, 2, 0); break;
+    case 2: cairo_set_dash(cr, dotted, 2, 0); break;
+    case 3: cairo_set_dash(cr, dashDot, 4, 0); break;
+    default: cairo_set_dash(cr, nullptr, 0, 0);
+  }
+}
+
+// A filled marker of radius r at (x, y) in the current colour.
+void drawMarker(cairo_t* cr, double x, double y, int shape, double r) {
+  switch (((shape % 4) + 4) % 4) {
+    case 1: cairo_rectangle(cr, x - r, y - r, 2 * r, 2 * r); cairo_fill(cr); break;
+    case 2:
+      cairo_move_to(cr, x, y - 1.3 * r);
+      cairo_line_to(cr, x + 1.2 * r, y + 0.8 * r);
+      cairo_line_to(cr, x - 1.2 * r, y + 0.8 * r);
+      cairo_close_path(cr);
+      cairo_fill(cr);
+      break;
+    case 3:
+      cairo_set_line_width(cr, 1.4);
+      cairo_move_to(cr, x - r, y - r);
+      cairo_line_to(cr, x + r, y + r);
+      cairo_move_to(cr, x - r, y + r);
+      cairo_line_to(cr, x + r, y - r);
+      cairo_stroke(cr);
+      break;
+    default: cairo_arc(cr, x, y, r, 0, 2 * M_PI); cairo_fill(cr);
+  }
+}
+
 void drawSeries(cairo_t* cr, const Plot& plot, const Frame& f, const Series& s, const Rgb& col) {
   const size_t n = std::min(s.x.size(), s.y.size());
   // Device coordinates; NaN marks a pen lift.
@@ -153,6 +226,7 @@ void drawSeries(cairo_t* cr, const Plot& plot, const Frame& f, const Series& s, 
   setColor(cr, col);
   cairo_set_line_width(cr, 1.6);
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  setDash(cr, s.dash);
   double lastX = std::nan(""), lastY = std::nan("");
   for (size_t i = 1; i < n; ++i) {
     double x0 = X[i - 1], y0 = Y[i - 1], x1 = X[i], y1 = Y[i];
@@ -164,15 +238,14 @@ void drawSeries(cairo_t* cr, const Plot& plot, const Frame& f, const Series& s, 
     lastY = y1;
   }
   cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
   auto inside = [&](double x, double y) {
     return !std::isnan(x) && x >= f.left - 0.5 && x <= f.left + f.width + 0.5 && y >= f.top - 0.5 &&
            y <= f.top + f.height + 0.5;
   };
   if (plot.markers) {
     for (size_t i = 0; i < n; ++i) {
-      if (!inside(X[i], Y[i])) continue;
-      cairo_arc(cr, X[i], Y[i], 2.2, 0, 2 * M_PI);
-      cairo_fill(cr);
+      if (inside(X[i], Y[i])) drawMarker(cr, X[i], Y[i], s.marker, 2.2);
     }
   }
   // Targets: a diamond in the curve colour with a black outline.
@@ -285,21 +358,26 @@ void drawPlot(cairo_t* cr, const Plot& plot, const Frame& f) {
   }
 
   // Legend to the right of the plot area, in columns when there are many curves.
-  if (!plot.series.empty()) {
+  const std::vector<size_t> shown = legendEntries(plot, f);
+  if (!shown.empty()) {
     TextMeasure m;
     double w = 0;
-    for (const auto& s : plot.series) w = std::max(w, m.width(s.label, kFont));
+    for (size_t k : shown) w = std::max(w, m.width(plot.series[k].label, kFont));
     const int perCol = std::max(1, static_cast<int>(f.height / kLegendRow));
-    for (size_t k = 0; k < plot.series.size(); ++k) {
+    for (size_t e = 0; e < shown.size(); ++e) {
+      const size_t k = shown[e];
       const auto& s = plot.series[k];
-      const int col = static_cast<int>(k) / perCol, row = static_cast<int>(k) % perCol;
+      const int col = static_cast<int>(e) / perCol, row = static_cast<int>(e) % perCol;
       const double x = R + 16 + col * (w + 40), y = f.top + 8 + row * kLegendRow;
       const Rgb c = s.color.value_or(curveColor(static_cast<int>(k)));
       setColor(cr, c);
       cairo_set_line_width(cr, 2.5);
+      setDash(cr, s.dash);
       cairo_move_to(cr, x, y);
       cairo_line_to(cr, x + 24, y);
       cairo_stroke(cr);
+      cairo_set_dash(cr, nullptr, 0, 0);
+      if (plot.markers) drawMarker(cr, x + 12, y, s.marker, 2.6);
       cairo_set_source_rgb(cr, 0, 0, 0);
       showText(cr, s.label, x + 30, y, 0.0, 0.5);
     }
@@ -307,6 +385,67 @@ void drawPlot(cairo_t* cr, const Plot& plot, const Frame& f) {
 }
 
 }  // namespace detail
+
+std::vector<Frame> layoutFigure(const Figure& fig) {
+  if (fig.panels.empty()) throw Error("a figure needs at least one panel");
+  // One x range for all panels: the union of their data unless given.
+  Plot all;
+  all.x = fig.x;
+  for (const auto& p : fig.panels) all.series.insert(all.series.end(), p.series.begin(), p.series.end());
+  const Frame whole = layout(all);
+  const double band = static_cast<double>(fig.height) / static_cast<double>(fig.panels.size());
+  std::vector<Frame> frames;
+  double left = 0, right = 1e300;
+  for (size_t k = 0; k < fig.panels.size(); ++k) {
+    Plot p = fig.panels[k];
+    p.x = fig.x;
+    p.x.min = whole.xt.lo;
+    p.x.max = whole.xt.hi;
+    if (k + 1 < fig.panels.size()) p.x.label.clear();
+    if (k == 0) p.title = fig.title;
+    p.width = fig.width;
+    p.height = static_cast<int>(band);
+    Frame f = layout(p);
+    f.xt = whole.xt;  // the ticks of the shared range, not re-expanded
+    f.top += band * static_cast<double>(k);
+    left = std::max(left, f.left);
+    right = std::min(right, f.left + f.width);
+    frames.push_back(f);
+  }
+  for (auto& f : frames) {
+    f.left = left;
+    f.width = std::max(40.0, right - left);
+  }
+  return frames;
+}
+
+void renderFigure(const Figure& fig, const std::string& path) {
+  const std::string ext = extensionOf(path);
+  if (ext == "html" || ext == "htm")
+    throw Error("a figure of several panels is written as .png, .svg or .pdf, not ." + ext + " (" + path + ")");
+  if (fig.width < 100 || fig.height < 80 * static_cast<int>(fig.panels.size()) || fig.width > 20000 ||
+      fig.height > 20000)
+    throw Error("figure size " + std::to_string(fig.width) + "x" + std::to_string(fig.height) + " is out of range");
+  const std::vector<Frame> frames = layoutFigure(fig);
+  const double band = static_cast<double>(fig.height) / static_cast<double>(fig.panels.size());
+  detail::renderWith(ext, path, fig.width, fig.height, [&](cairo_t* cr) {
+    for (size_t k = 0; k < fig.panels.size(); ++k) {
+      Plot p = fig.panels[k];
+      p.x = fig.x;
+      if (k + 1 < fig.panels.size()) p.x.label.clear();
+      p.title = k == 0 ? fig.title : std::string();
+      cairo_save(cr);
+      cairo_rectangle(cr, 0, band * static_cast<double>(k), fig.width, band);
+      cairo_clip(cr);
+      // drawPlot places the title at a fixed height from the surface top.
+      Frame f = frames[k];
+      cairo_translate(cr, 0, band * static_cast<double>(k));
+      f.top -= band * static_cast<double>(k);
+      detail::drawPlot(cr, p, f);
+      cairo_restore(cr);
+    }
+  });
+}
 
 void renderPlot(const Plot& plot, const std::string& path) {
   const std::string ext = extensionOf(path);

@@ -276,8 +276,11 @@ TEST(Cli, VisPlotsSelectedCurvesOfEsaFiles) {
                           "-ymin", "-0.05", "-ymax", "0.05", tmp("pk.esa"), "-o", png}),
             0);
   Plot p;  // the same plot, to get the frame geometry
+  p.title = "pk";  // the default title: the file's name (no value is fixed over all of it)
   p.series.resize(1);
   p.series[0].label = "mode 2";
+  p.series[0].x = {0, 400};  // inside the ranges, so the legend lists it as the real plot does
+  p.series[0].y = {-0.04, 0.04};
   p.x.min = 0; p.x.max = 400; p.y.min = -0.05; p.y.max = 0.05;
   p.x.label = "true airspeed (knots)";
   p.y.label = "growth rate";
@@ -297,8 +300,12 @@ TEST(Cli, VisPlotsSelectedCurvesOfEsaFiles) {
       }
     EXPECT_TRUE(found) << "point " << i;
   }
-  // Errors: missing -y (usage), unknown parameter (input), bad file (input).
-  EXPECT_EQ(run(visMain, {"vis", "-x", "vtas", tmp("pk.esa")}), 2);
+  // Without -y: the V-g/V-f pair, two panels (the picture is twice as high).
+  ASSERT_EQ(run(visMain, {"vis", tmp("pk.esa"), "-o", tmp("vgvf.png")}), 0);
+  EXPECT_EQ(readPng(tmp("vgvf.png")).height, 900);
+  // Errors: no speed to plot against (input), unknown parameter (input), bad file (input).
+  put(tmp("nospeed.esa"), "esa 1\ncurve a\nparam x \"\" \"\"\npoint 1\nend\n");
+  EXPECT_EQ(run(visMain, {"vis", tmp("nospeed.esa"), "-o", tmp("x.png")}), 1);
   EXPECT_EQ(run(visMain, {"vis", "-x", "vtas", "-y", "mach", tmp("pk.esa"), "-o", tmp("x.png")}), 1);
   put(tmp("broken.esa"), "esa 1\ncurve a\nparam x \"\" \"\"\npoint 1 2\nend\n");
   EXPECT_EQ(run(visMain, {"vis", "-x", "x", "-y", "x", tmp("broken.esa"), "-o", tmp("x.png")}), 1);

@@ -11,7 +11,12 @@
 // Range rules (10.21.2): xmin/xmax (ymin/ymax) given together are used as
 // they are; otherwise the range is the data range widened to whole tick steps
 // so the curves end on labelled ticks. Points that are not finite, and on a
-// log axis points <= 0, lift the pen: the curve is broken there.
+// log axis points <= 0, lift the pen: the curve is broken there. The legend
+// lists only the curves that show inside the chosen ranges.
+//
+// A Figure stacks several plots (panels) over one shared x axis: the V-g/V-f
+// picture of a flutter report (damping and frequency against speed). Panels
+// share the x range and the plot-area width; only the bottom one labels x.
 #pragma once
 
 #include <optional>
@@ -36,6 +41,8 @@ struct Series {
   std::vector<double> x, y;
   std::vector<bool> target;   // per point (may be empty): drawn with a target marker
   std::optional<Rgb> color;   // default: curveColor(index of the series)
+  int dash = 0;               // line style: 0 solid, 1 dashed, 2 dotted, 3 dash-dot (cycles)
+  int marker = 0;             // point marker: 0 dot, 1 square, 2 triangle, 3 cross (cycles)
   // Everything known at each point, shown on hover in HTML: names (with units)
   // and one row of values per point. Optional.
   std::vector<std::string> columns;
@@ -54,7 +61,17 @@ struct Plot {
   std::vector<Series> series;
   int width = 960;   // pixels for PNG, points for SVG/PDF
   int height = 640;
-  bool markers = true;  // small dots at every point
+  bool markers = true;  // small markers at every point
+  bool legend = true;
+};
+
+// Panels stacked top to bottom, sharing the x axis (label, log flag, range).
+struct Figure {
+  std::string title;
+  Axis x;
+  std::vector<Plot> panels;  // each panel's own x is replaced by the shared one
+  int width = 960;
+  int height = 900;
 };
 
 // Tick positions and their labels for one axis.
@@ -87,9 +104,21 @@ struct Frame {
 // axis has a non-positive limit.
 Frame layout(const Plot& plot);
 
+// True when some point or segment of the series lies inside the plot area:
+// what the legend lists.
+bool visibleIn(const Series& s, const Frame& f);
+
+// The panels' frames: shared x ticks, left edges and widths aligned, each panel
+// in its own band of the figure (Frame::top counts from the figure's top).
+std::vector<Frame> layoutFigure(const Figure& fig);
+
 // Writes the plot; the format is chosen by the extension of path
 // (.png, .svg, .pdf, .html/.htm; no extension -> PNG, unknown -> Error).
 void renderPlot(const Plot& plot, const std::string& path);
+
+// Writes the figure as PNG, SVG or PDF (by the extension; HTML is an Error
+// naming the formats that work).
+void renderFigure(const Figure& fig, const std::string& path);
 
 // The HTML page as text (what renderPlot writes for .html).
 std::string plotHtml(const Plot& plot);
