@@ -69,7 +69,10 @@ flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${S
 flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)
 flaps_library(visualization DEPS flaps_core flaps_formats PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB PkgConfig::OSMESA assimp::assimp)
 flaps_library(solutions DEPS flaps_database flaps_formats)
-flaps_library(commands DEPS flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
+# The study set-up shared by stab, fresp and tresp (options, model, cuts, record, print).
+flaps_library(study DEPS flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
+              flaps_solvers flaps_formats)
+flaps_library(commands DEPS flaps_study flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
               flaps_solvers flaps_formats flaps_visualization)
 
 file(GLOB driver_srcs CONFIGURE_DEPENDS src/driver/*.cpp)

@@ -1,0 +1,77 @@
+// The solve stage of stab (manual 7, 10.10): flutter start points, static
+// divergence, continuation optimization and the start points of parameter
+// variations, on the dynamic matrix of stab_matrix.h. The shared stages
+// around it (options, model, cuts, record, print) are in setup.h.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "flaps/commands/stab_matrix.h"
+#include "flaps/core/error.h"
+#include "flaps/parameters/table.h"
+#include "flaps/solutions/solution.h"
+#include "flaps/solvers/flutter_tracker.h"
+
+namespace flaps::study {
+
+// Velocity-like parameters (the active traced in a flutter run).
+extern const std::vector<std::string> kVelocityLike;
+
+// Divergence points (7.1.2, 7.7) as one-point curves, so that they are
+// recorded, printed, plotted and checked (checkTarget with tparam freq) like
+// the targets of a flutter run. Actives are (v, freq, sigma) with freq =
+// sigma = 0; eigenMethod: K x = q Q(0) x (7.10), else a sweep of the
+// eigenvalues of D (7.11) with `steps` intervals.
+std::vector<solvers::FlutterCurve> divergenceCurves(commands::stabmodel::StabMatrix& dm, bool eigenMethod, double v0,
+                                                    double vmax, int steps, const SourceLoc& loc, std::ostream& err);
+
+// The targets of a source solution that start this run (7.3): those whose
+// values agree with this run's fixed values of parameters the source had
+// active. An error when there are none.
+std::vector<const solutions::SolutionPoint*> startTargets(const solutions::Solution& source, const std::string& sourceId,
+                                                          const parameters::ParameterTable& table,
+                                                          const std::vector<std::string>& actives,
+                                                          const SourceLoc& loc);
+
+// Continuation optimization (7.1.3): from every target of the source, the
+// paths of steepest decrease and increase of the optimized active, merged
+// into one curve; optima are targets of "optimum" (FlutterPoint::active = -1).
+std::vector<solvers::FlutterCurve> optimizationCurves(const commands::stabmodel::StabMatrix& dm,
+                                                      const solutions::Solution& source, const std::string& sourceId,
+                                                      const parameters::ParameterTable& table,
+                                                      const std::vector<std::string>& actives, int objective,
+                                                      const std::vector<int>& keep, int full,
+                                                      const std::vector<solvers::FlutterTarget>& targets,
+                                                      int maxstep, const SourceLoc& loc);
+
+// The damping-like active: growth or sigma (p, p-k), or sdamp with growth
+// fixed (the V-g formulation of 7.1.1, table 7.2).
+enum class Damping { Growth, Sigma, Sdamp };
+
+// Where and how the start points of a neutral-stability run are sought (7.3).
+struct StartSearch {
+  int vi = 0, fi = 1, gi = 2;  // indices of the velocity-like, frequency and damping actives
+  Damping damping = Damping::Growth;
+  double v0 = 0.0;                        // velocity (internal) where the start points are found
+  double wlower = 0.0, wupper = 1e300;    // frequency window (rad/s)
+  std::vector<int64_t> modes;             // modes= (empty: all)
+  bool printMatrices = false;
+};
+
+struct FlutterStarts {
+  std::vector<solvers::FlutterStart> starts;  // chosen, by increasing frequency
+  std::vector<int> modes;                     // their mode numbers
+  double fscale = 1.0;                        // largest start frequency (at least 1)
+};
+
+// The quadratic eigenproblem at v0 (aerodynamic and control terms frozen),
+// every root with positive frequency inside the window corrected by Newton on
+// the full D(s), control modes from the law's A with zero structural motion.
+FlutterStarts flutterStarts(commands::stabmodel::StabMatrix& dm, const StartSearch& search, std::ostream& out,
+                            std::ostream& err);
+
+}  // namespace flaps::study

@@ -1,0 +1,212 @@
+// The study set-up shared by the solution commands stab, fresp and tresp.
+//
+// Each of them runs the same pipeline:
+//
+//   options -> parameter table -> model matrices -> cuts -> solve -> record -> print
+//
+//   readOutputOptions, subDefinitions      the options every solution command takes (10.10.3)
+//   defineParameters                       every other option is a parameter definition (5.1)
+//   readModel                              mass stif gyro vdamp gaf controls, rset/eset, nrbm,
+//                                          inherited from source= when not given (10.10.3)
+//   Cuts                                   combinations of multiple-valued fixed parameters (7.3.1)
+//   (solve)                                the command's own engine
+//   GcValues, recordPoint                  every parameter at a solution point, output
+//                                          transformations (5.7) with gc, gcdot, gcdotdot
+//   printCurves, PlotFiles                 the printed summary and the ESA plot files
+//
+// Nothing here knows which command runs it; messages carry the command's name.
+#pragma once
+
+#include <array>
+#include <complex>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "flaps/commands/stab_matrix.h"
+#include "flaps/database/database.h"
+#include "flaps/formats/esa.h"
+#include "flaps/language/options.h"
+#include "flaps/parameters/definition.h"
+#include "flaps/parameters/table.h"
+#include "flaps/solutions/solution.h"
+
+namespace flaps::study {
+
+using cplx = std::complex<double>;
+using commands::stabmodel::kSlots;
+using commands::stabmodel::Term;
+
+// --- options ---------------------------------------------------------------
+
+// A parameter definition from an option, with the option's location on error.
+parameters::ParameterDefinition definitionOf(const lang::Option& o);
+// The definitions inside key{...} (target{...}, startregion{...}).
+std::vector<parameters::ParameterDefinition> subDefinitions(lang::OptionReader& opts, const char* key);
+// The options inside key{...} (norm{...}, goal{...}); empty when absent.
+const std::vector<lang::Option>* subOptions(const lang::Option& o);
+
+// print=, plot=, plotfile=, append, nosplit, continuecuts.
+struct OutputOptions {
+  std::vector<std::string> print, plot;
+  std::string plotfile;
+  bool append = false, nosplit = false, continuecuts = false;
+  bool printFull = false;      // print=full: every point
+  bool printGc = true;         // print=nogc turns the gc summary off
+  bool printMatrices = false;  // print=matrices
+};
+OutputOptions readOutputOptions(lang::OptionReader& opts);
+
+// source=ID: the earlier solution, or nullptr (an error at the option when unknown).
+std::shared_ptr<solutions::Solution> readSource(lang::OptionReader& opts, const db::Database& database);
+
+// --- parameter table -----------------------------------------------------------
+
+// Every option not used yet is a parameter definition (5.1) entered in the
+// job's table; a keyword close to one of `known` is reported as a misspelling.
+void defineParameters(lang::OptionReader& opts, parameters::ParameterTable& table,
+                      const std::vector<lang::OptionInfo>& known, const std::string& command);
+
+// True when parameter `name` depends, through equations, on the generalized coordinates.
+bool dependsOnGc(const parameters::ParameterTable& table, const std::string& name);
+
+// --- model matrices ------------------------------------------------------------
+
+// The equation of motion's matrices (eq. 10.1) and the retained set.
+struct Model {
+  std::array<Term, kSlots> terms;
+  std::map<std::string, std::string> matrixIds;  // option -> matrix id (for source=)
+  std::vector<int64_t> rset, eset;               // as given (1-based, full set)
+  int nrbm = 0;
+  int full = 0;           // structural order (the mass matrix's)
+  int controlStates = 0;  // rows and columns of the controls matrix beyond `full` (3.6)
+  int total = 0;          // full + controlStates
+  std::vector<int> keep;  // retained rows/columns, 0-based, control states last
+  // Parameters the matrices need (s, dpress, sdamp and those of parameterized matrices).
+  std::vector<std::string> required;
+};
+
+// Reads the matrix options, rset/eset and nrbm (from `source` when not given)
+// and checks that M and K are present and square.
+Model readModel(lang::OptionReader& opts, const lang::CommandCall& call, const db::Database& database,
+                const solutions::Solution* source, const std::string& command);
+
+// D must be linear in q: no matrix may use a parameter that depends on gc.
+void checkLinearInGc(const parameters::ParameterTable& table, const Model& model, const SourceLoc& loc,
+                     const std::string& command);
+
+// Settings a later run with source= inherits.
+solutions::EquationSettings equationSettings(const Model& model, const std::vector<std::string>& actives);
+
+// --- cuts --------------------------------------------------------------------
+
+// The combinations of multiple-valued fixed parameters (7.3.1), one solve each.
+class Cuts {
+ public:
+  explicit Cuts(const parameters::ParameterTable& table);
+  size_t size() const { return combos_.size(); }
+  bool any() const { return !multi_.empty(); }
+  // 1-based cut number, 0 when there are no multiple-valued parameters.
+  int number(size_t c) const { return multi_.empty() ? 0 : static_cast<int>(c + 1); }
+  // Selects the values of cut c in `table` and prints "Cut n: alt = 0 vtas = 200".
+  void select(size_t c, parameters::ParameterTable& table, std::ostream& out) const;
+  const std::vector<std::pair<std::string, int>>& parameters() const { return multi_; }
+
+ private:
+  std::vector<std::pair<std::string, int>> multi_;
+  std::vector<std::vector<int>> combos_;
+};
+
+// --- record --------------------------------------------------------------------
+
+// Generalized coordinates for output-transformation parameters (5.7): gc,
+// gcdot = s gc, gcdotdot = s^2 gc, row*gc with a one-row matrix of the
+// database, "mid"[i,j], and d(p)/d(q) along a curve. While a solver works
+// the values are not known and read as zero (D itself must not depend on
+// them, checkLinearInGc); they are set when each point is recorded.
+class GcValues : public parameters::ValueSource {
+ public:
+  explicit GcValues(const db::Database& database) : db_(database) {}
+  void set(const Eigen::VectorXcd& qFull, cplx s, const Eigen::VectorXd& tangent = Eigen::VectorXd());
+  void clear() { have_ = false; }
+
+  parameters::Ad gc(parameters::GcKind kind, int index) override;
+  parameters::Ad matrixTimesGc(const std::string& mid, parameters::GcKind kind) override;
+  parameters::Ad matrixElement(const std::string& mid, int r, int c) override;
+  parameters::Ad derivative(const std::string& p, const std::string& q) override;
+  const std::vector<double>* curveTangent() const override;
+
+ private:
+  cplx factor(parameters::GcKind k) const;
+  const Eigen::MatrixXcd& matrix(const std::string& mid);
+  const db::Database& db_;
+  std::mutex mutex_;
+  std::map<std::string, Eigen::MatrixXcd> cache_;
+  Eigen::VectorXcd q_;
+  cplx s_ = 0.0;
+  std::vector<double> tangent_;
+  bool have_ = false;
+};
+
+// Parameter columns of a solution: every parameter the table determined at
+// the first point (only those of `plot` and `actives` when plot= is given).
+void chooseColumns(solutions::Solution& solution, const parameters::ParameterTable& table,
+                   const std::vector<std::string>& plot, const std::vector<std::string>& actives);
+
+// A solution point: the actives set, gc known to the output transformations
+// (evaluating the table twice: s first, then gc, s gc, s^2 gc), every column's
+// external value. The point's gc is `qFull` (full-set numbering).
+solutions::SolutionPoint recordPoint(commands::stabmodel::StabMatrix& evaluator, GcValues& values,
+                                     solutions::Solution& solution, const Eigen::VectorXd& actives,
+                                     const Eigen::VectorXcd& qFull, const std::vector<std::string>& plot,
+                                     const std::vector<std::string>& activeNames,
+                                     const Eigen::VectorXd& tangent = Eigen::VectorXd());
+
+// --- print ---------------------------------------------------------------------
+
+// Columns printed: the actives, the cut parameters and print= names that are columns.
+std::vector<int> printColumns(const solutions::Solution& solution, const std::vector<std::string>& actives,
+                              const Cuts& cuts, const std::vector<std::string>& print);
+
+// The summary of curves [first, end): a header line per curve ("Mode 1, cut 2:
+// 35 points"; `curveWord` replaces "Mode"), first, last and target points
+// (every point with print=full) with their gc summary (or `summary(k, i)` when
+// given), then the termination message. Returns the number of targets printed.
+using PointSummary = std::function<std::string(size_t curve, size_t point)>;
+size_t printCurves(std::ostream& out, const solutions::Solution& solution, size_t first,
+                   const std::vector<int>& columns, const OutputOptions& oo, int pageWidth,
+                   const std::string& curveWord = "Mode", const PointSummary& summary = nullptr);
+
+// ESA plot files (8.3): <plotfile or id>.esa, or one file per cut
+// (<base>.<cut>.esa) unless nosplit, numbered on from existing files with continuecuts.
+class PlotFiles {
+ public:
+  PlotFiles(const OutputOptions& oo, const std::string& id, bool cuts);
+  // The curves of one cut, from index `first` of the solution: written now
+  // (split), or kept for finish().
+  void addCut(const solutions::Solution& solution, size_t first, int cutIndex, std::ostream& out);
+  void finish(std::ostream& out);
+
+ private:
+  std::string name(int cut) const;
+  void write(const std::string& path, std::vector<formats::EsaCurve> curves) const;
+  std::string base_;
+  bool split_ = false, append_ = false;
+  int offset_ = 0;
+  std::vector<formats::EsaCurve> pending_;
+};
+
+// Stores solution,id=ID and target,id=ID.
+void storeSolution(db::Database& database, const std::shared_ptr<solutions::Solution>& solution);
+
+// Significant figures for messages.
+std::string fmt(double v, int sig = 6);
+int indexOf(const std::vector<std::string>& v, const std::string& s);
+
+}  // namespace flaps::study

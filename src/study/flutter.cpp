@@ -1,0 +1,354 @@
+// The flutter engines of stab: see flaps/study/flutter.h.
+#include "flaps/study/flutter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "flaps/core/error.h"
+#include "flaps/solvers/divergence.h"
+#include "flaps/solvers/optimization.h"
+#include "flaps/solvers/startpoints.h"
+#include "flaps/study/setup.h"
+
+namespace flaps::study {
+
+using namespace commands::stabmodel;
+using parameters::Ad;
+using parameters::ParameterTable;
+using parameters::ParamState;
+using Eigen::MatrixXcd;
+
+// Divergence points (7.1.2, 7.7) as one-point curves, so that they are
+// recorded, printed, plotted and checked (checkTarget with tparam freq) like
+// the targets of a flutter run. Actives are (v, freq, sigma) with freq =
+// sigma = 0.
+std::vector<solvers::FlutterCurve> divergenceCurves(StabMatrix& dm, bool eigenMethod, double v0, double vmax,
+                                                    int steps, const SourceLoc& loc, std::ostream& err) {
+  auto at = [](double v) {
+    Eigen::VectorXd a(3);
+    a << v, 0.0, 0.0;
+    return a;
+  };
+  std::vector<solvers::DivergencePoint> points;
+  std::string method;
+  if (eigenMethod) {
+    method = "eigen method (7.10)";
+    if (dm.has(kControls))
+      throw Error("divergence=eigen solves K x = q Q(0) x, which has no control law: use divergence=sweep", loc);
+    if (!dm.has(kGaf)) throw Error("divergence: there is no gaf matrix", loc);
+    dm.setActives(at(v0));
+    MatrixXcd K, Q;
+    std::vector<MatrixXcd> dK, dQ;
+    dm.term(kStif, K, dK);
+    dm.term(kGaf, Q, dQ);
+    if (dQ[0].norm() > 1e-10 * Q.norm())
+      err << "stab: warning: gaf changes with the velocity (Mach number); divergence=eigen uses its value at the "
+             "lower limit, divergence=sweep keeps them consistent\n";
+    const cplx kf = 1.0 + cplx(0.0, 1.0) * dm.table().ad("sdamp").value();
+    for (auto& p : solvers::divergenceEigen(kf * K, Q, 1e-3)) {
+      // The velocity-like parameter where dpress equals the eigenvalue (Newton).
+      double v = vmax;
+      bool converged = false;
+      for (int it = 0; it < 100 && !converged; ++it) {
+        dm.setActives(at(v));
+        const Ad dp = dm.table().ad("dpress");
+        const double f = dp.value().real() - p.v, df = dp.d(0).real();
+        if (!(std::fabs(df) > 0)) break;
+        const double dv = f / df;
+        v -= dv;
+        converged = std::fabs(dv) <= 1e-14 * (1.0 + std::fabs(v));
+      }
+      if (!converged || v < v0 * (1 - 1e-12) || v > vmax * (1 + 1e-12)) continue;
+      p.v = v;
+      points.push_back(p);
+    }
+  } else {
+    method = "sweep of the eigenvalues of D (7.11)";
+    points = solvers::divergenceSweep(
+        [&](double v) {
+          MatrixXcd D;
+          std::vector<MatrixXcd> dD;
+          dm.evaluate(at(v), D, dD);
+          return D;
+        },
+        v0, vmax, steps);
+  }
+  std::vector<solvers::FlutterCurve> curves;
+  for (const auto& p : points) {
+    solvers::FlutterCurve c;
+    solvers::FlutterPoint fp;
+    fp.actives = Eigen::Vector3d(p.v, 0.0, 0.0);
+    fp.q = p.x;
+    fp.kind = solvers::PointKind::Target;
+    fp.active = 1;  // freq = 0
+    c.points.push_back(fp);
+    c.targets.push_back(fp);
+    c.reason = solvers::Termination::Stopped;
+    std::ostringstream msg;
+    msg << "Divergence by the " << method << ", relative residual " << std::setprecision(2) << p.residual;
+    c.message = msg.str();
+    curves.push_back(std::move(c));
+  }
+  return curves;
+}
+
+// Generalized coordinates for output-transformation parameters (5.7): gc,
+// gcdot = s gc, gcdotdot = s^2 gc, row*gc with a one-row matrix of the
+// database, "mid"[i,j], and d(p)/d(q) along the curve. While curves are traced
+
+// The targets of a source solution that start this run (7.3): those whose
+// values agree with this run's fixed values of parameters the source had
+// active (growth = 0 for a variation from a flutter run; vtas = 150 for a
+// contour at 150 knots from an optimization path).
+std::vector<const solutions::SolutionPoint*> startTargets(const solutions::Solution& source, const std::string& sourceId,
+                                                          const ParameterTable& table,
+                                                          const std::vector<std::string>& actives,
+                                                          const SourceLoc& loc) {
+  struct Condition {
+    std::string name;
+    int column;
+    double value;  // external
+  };
+  std::vector<Condition> conditions;
+  std::string described;
+  for (const auto& name : source.settings.actives) {
+    if (std::find(actives.begin(), actives.end(), name) != actives.end()) continue;
+    const auto* p = table.find(name);
+    if (!p || (p->state != ParamState::Fixed && p->state != ParamState::MultiFixed)) continue;
+    const int col = source.column(name);
+    if (col < 0) continue;
+    conditions.push_back({name, col, p->external().real()});
+    described += (described.empty() ? "" : ", ") + name + " = " + std::to_string(p->external().real());
+  }
+  std::vector<const solutions::SolutionPoint*> out;
+  for (const auto* tp : source.targets("")) {
+    bool ok = true;
+    for (const auto& c : conditions)
+      ok = ok && std::fabs(c.value - tp->values(c.column)) <= 1e-6 * std::max(1.0, std::fabs(c.value));
+    if (ok) out.push_back(tp);
+  }
+  if (out.empty())
+    throw Error("stab: source solution '" + sourceId + "' has no target points" +
+                    (described.empty() ? std::string(" to start from (give target{} in that run)")
+                                       : " at " + described + " (give target{} values there in that run)"),
+                loc);
+  return out;
+}
+
+// Continuation optimization (7.1.3): from every target of the source, the
+// paths of steepest decrease and increase of the optimized active, merged
+// into one curve (decreasing part reversed). Every active's limits bound the
+// paths; an optimum (or the corner the bounds leave) is a target of
+// "optimum" (FlutterPoint::active = -1).
+std::vector<solvers::FlutterCurve> optimizationCurves(const StabMatrix& dm, const solutions::Solution& source,
+                                                      const std::string& sourceId, const ParameterTable& table,
+                                                      const std::vector<std::string>& actives, int objective,
+                                                      const std::vector<int>& keep, int full,
+                                                      const std::vector<solvers::FlutterTarget>& targets,
+                                                      int maxstep, const SourceLoc& loc) {
+  const int na = static_cast<int>(actives.size());
+  const int n = static_cast<int>(keep.size());
+  auto tpoints = startTargets(source, sourceId, table, actives, loc);
+  std::vector<solvers::FlutterCurve> curves;
+  for (const auto* tp : tpoints) {
+    Eigen::VectorXd a(na);
+    for (int j = 0; j < na; ++j) {
+      const auto& p = table.get(actives[j]);
+      const int col = source.column(actives[j]);
+      a(j) = (col >= 0 ? tp->values(col) : p.external().real()) / p.factor();
+    }
+    if (tp->gc.size() != full)
+      throw Error("stab: source solution '" + sourceId + "' has " + std::to_string(tp->gc.size()) +
+                      " generalized coordinates; this model has " + std::to_string(full),
+                  loc);
+    Eigen::VectorXcd q(n);
+    for (int i = 0; i < n; ++i) q(i) = tp->gc(keep[i]);
+    Eigen::Index k = 0;
+    q.cwiseAbs().maxCoeff(&k);
+    q /= q.norm();
+    q *= std::conj(q(k)) / std::abs(q(k));
+
+    Eigen::VectorXd scales(na);
+    solvers::SteepestPathOptions po;
+    for (int j = 0; j < na; ++j) {
+      const auto& p = table.get(actives[j]);
+      const double f = p.factor();
+      double sc = std::fabs(a(j));
+      if (p.min && p.max) sc = std::max(sc, std::max(std::fabs(*p.min), std::fabs(*p.max)) / f);
+      scales(j) = sc > 0 ? sc : 1.0;
+      solvers::PathBound b;
+      b.index = 2 * n + j;
+      if (p.min) b.lower = *p.min / f / scales(j);
+      if (p.max) b.upper = *p.max / f / scales(j);
+      if (p.min || p.max) po.bounds.push_back(b);
+    }
+    for (const auto& t : targets) po.targets.push_back({2 * n + t.active, t.value / scales(t.active)});
+    po.objective = 2 * n + objective;
+    po.maxstep = maxstep;
+    po.hinit = 0.02;
+    po.hmax = 0.1;
+
+    StabMatrix local(dm);
+    Eigen::MatrixXcd D;
+    std::vector<Eigen::MatrixXcd> dD;
+    local.evaluate(a, D, dD);
+    const double nd = D.norm();
+    solvers::FlutterManifold fm(local, scales, static_cast<int>(k), nd > 0 && std::isfinite(nd) ? 1.0 / nd : 1.0);
+    const Eigen::VectorXd x0 = fm.pack(q, a);
+
+    solvers::FlutterCurve c;
+    std::string ends[2];
+    for (int dir : {-1, 1}) {
+      po.direction = dir;
+      auto path = solvers::traceSteepest(fm, x0, po);
+      if (path.reason == solvers::PathEnd::Corner && !path.points.empty())
+        path.points.back().kind = solvers::PathPointKind::Optimum;  // no free direction: the bounded optimum
+      std::vector<solvers::FlutterPoint> pts;
+      for (const auto& pp : path.points) {
+        solvers::FlutterPoint fp;
+        fp.actives = fm.actives(pp.x);
+        fp.q = fm.gc(pp.x);
+        switch (pp.kind) {
+          case solvers::PathPointKind::Start: fp.kind = solvers::PointKind::Start; break;
+          case solvers::PathPointKind::Bound:
+            fp.kind = solvers::PointKind::Bound;
+            fp.active = pp.index - 2 * n;
+            break;
+          case solvers::PathPointKind::Target:
+            fp.kind = solvers::PointKind::Target;
+            fp.active = pp.index - 2 * n;
+            c.targets.push_back(fp);
+            break;
+          case solvers::PathPointKind::Optimum:
+            fp.kind = solvers::PointKind::Target;
+            fp.active = -1;
+            c.targets.push_back(fp);
+            break;
+          default: fp.kind = solvers::PointKind::Regular;
+        }
+        pts.push_back(fp);
+      }
+      ends[dir > 0] = solvers::pathEndName(path.reason);
+      if (dir < 0) {
+        c.points.assign(pts.rbegin(), pts.rend());
+      } else {
+        c.points.insert(c.points.end(), pts.begin() + (pts.empty() ? 0 : 1), pts.end());
+      }
+    }
+    c.reason = solvers::Termination::Stopped;
+    c.message = "Optimization of " + actives[objective] + ": decreasing, " + ends[0] + "; increasing, " + ends[1];
+    curves.push_back(std::move(c));
+  }
+  return curves;
+}
+
+const std::vector<std::string> kVelocityLike = {"vtas", "veas", "vcas", "dpress", "cdpress", "mach", "rho", "alt"};
+
+FlutterStarts flutterStarts(StabMatrix& dm, const StartSearch& search, std::ostream& out, std::ostream& err) {
+  const int vi = search.vi, fi = search.fi, gi = search.gi;
+  const Damping damping = search.damping;
+  const double v0 = search.v0;
+  FlutterStarts result;
+  auto activesAt = [&](double v, double omega, double sigma) {
+    Eigen::VectorXd a(3);
+    a(vi) = v;
+    a(fi) = omega;
+    // For V-g the second coordinate of the start-point search is sdamp itself.
+    a(gi) = damping == Damping::Growth ? 2.0 * sigma / omega : sigma;
+    return a;
+  };
+  MatrixXcd M, C, K;
+  dm.quadratic(activesAt(v0, std::max(search.wlower, 1e-3), 0.0), M, C, K);
+  if (search.printMatrices) {
+    out << "Mass (reduced):\n" << M << "\nDamping (reduced):\n" << C << "\nStiffness + aero (reduced):\n" << K << '\n';
+  }
+  auto roots = solvers::selectRoots(solvers::quadraticRoots(M, C, K), std::max(search.wlower, 0.0), search.wupper);
+  solvers::CharacteristicFunction charFn = [&](cplx s, MatrixXcd& D, MatrixXcd& dDs, MatrixXcd& dDw) {
+    const double omega = s.imag(), sigma = s.real();
+    std::vector<MatrixXcd> dD;
+    dm.evaluate(activesAt(v0, omega, sigma), D, dD);
+    if (damping != Damping::Growth) {
+      dDs = dD[gi];
+      dDw = dD[fi];
+    } else {
+      dDs = dD[gi] * (2.0 / omega);
+      dDw = dD[fi] - dD[gi] * (2.0 * sigma / (omega * omega));
+    }
+  };
+  // With control states (7.8 "Start points"): each open-loop structural
+  // root gets the control states that satisfy the control equations at
+  // its s, and the eigenvalues of the law's A (D's control block plus s I
+  // near s = 0) with zero structural motion are guesses for control modes;
+  // Newton on the closed-loop D then finds the roots.
+  if (dm.controlStates() > 0) {
+    const int ks = dm.structuralOrder(), nc = dm.controlStates();
+    std::vector<solvers::QuadraticRoot> closed;
+    for (const auto& r : roots) {
+      if (r.s.imag() <= 0.0) continue;
+      MatrixXcd D;
+      std::vector<MatrixXcd> dD;
+      dm.evaluate(activesAt(v0, r.s.imag(), r.s.real()), D, dD);
+      Eigen::FullPivLU<MatrixXcd> lu(D.bottomRightCorner(nc, nc));
+      if (!lu.isInvertible()) continue;
+      Eigen::VectorXcd q(ks + nc);
+      q.head(ks) = r.q;
+      q.tail(nc) = lu.solve(-D.bottomLeftCorner(nc, ks) * r.q);
+      closed.push_back({r.s, q / q.norm()});
+    }
+    const double eps = 1e-6 * std::max(1.0, search.wupper);
+    MatrixXcd D;
+    std::vector<MatrixXcd> dD;
+    dm.evaluate(activesAt(v0, eps, 0.0), D, dD);
+    const MatrixXcd A = D.bottomRightCorner(nc, nc) + cplx(0.0, eps) * MatrixXcd::Identity(nc, nc);
+    Eigen::ComplexEigenSolver<MatrixXcd> es(A);
+    for (int j = 0; j < nc; ++j) {
+      const cplx lam = es.eigenvalues()(j);
+      if (lam.imag() <= 0.0 || lam.imag() < search.wlower || lam.imag() > search.wupper) continue;
+      Eigen::VectorXcd q = Eigen::VectorXcd::Zero(ks + nc);
+      q.tail(nc) = es.eigenvectors().col(j);
+      closed.push_back({lam, q / q.norm()});
+    }
+    roots = std::move(closed);
+  }
+  std::vector<solvers::FlutterStart> starts;
+  std::vector<double> startFreqs;
+  for (const auto& r : roots) {
+    if (r.s.imag() <= 0.0) continue;
+    // V-g: sdamp close to the growth rate of the root (7.1.1) starts Newton.
+    const cplx guess = damping == Damping::Sdamp ? cplx(2.0 * r.s.real() / r.s.imag(), r.s.imag()) : r.s;
+    auto corr = solvers::correctRoot(charFn, guess, r.q);
+    if (!corr.converged) {
+      err << "stab: warning: start point near " << fmt(r.s.imag() / (2.0 * M_PI))
+               << " Hz did not converge; skipped\n";
+      continue;
+    }
+    const double w = corr.s.imag();
+    if (w < search.wlower || w > search.wupper) continue;
+    bool dup = false;
+    for (double f : startFreqs) dup = dup || std::fabs(f - w) <= 1e-6 * std::max(1.0, std::fabs(w));
+    if (dup) continue;
+    startFreqs.push_back(w);
+    starts.push_back({activesAt(v0, w, corr.s.real()), corr.q});
+  }
+  // Modes are numbered by increasing frequency of their start points.
+  std::vector<size_t> order(starts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return startFreqs[a] < startFreqs[b]; });
+  
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int mode = static_cast<int>(k + 1);
+    if (!search.modes.empty() && std::find(search.modes.begin(), search.modes.end(), mode) == search.modes.end()) continue;
+    result.starts.push_back(starts[order[k]]);
+    result.modes.push_back(mode);
+  }
+  if (result.starts.empty()) {
+    err << "stab: warning: no start points found in the start region\n";
+  }
+
+  for (double f : startFreqs) result.fscale = std::max(result.fscale, std::fabs(f));
+  return result;
+}
+
+}  // namespace flaps::study
