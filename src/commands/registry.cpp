@@ -7,6 +7,8 @@
 #include "commands/catalog.h"
 #include "commands/export.h"
 #include "commands/extract.h"
+#include "commands/force.h"
+#include "commands/fresp.h"
 #include "commands/import.h"
 #include "commands/merge.h"
 #include "commands/output.h"
@@ -30,6 +32,8 @@ void registerAllCommands(Registry& registry) {
   registry.add(std::make_unique<CatalogCommand>());
   registry.add(std::make_unique<ExportCommand>());
   registry.add(std::make_unique<ExtractCommand>());
+  registry.add(std::make_unique<ForceCommand>());
+  registry.add(std::make_unique<FrespCommand>());
   registry.add(std::make_unique<ImportCommand>());
   registry.add(std::make_unique<MergeCommand>());
   registry.add(std::make_unique<OutputCommand>());

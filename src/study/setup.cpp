@@ -2,6 +2,7 @@
 #include "flaps/study/setup.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <set>
@@ -275,7 +276,7 @@ void GcValues::set(const Eigen::VectorXcd& qFull, cplx s, const Eigen::VectorXd&
 }
 
 Ad GcValues::gc(parameters::GcKind kind, int index) {
-  if (!have_) return Ad(0.0);
+  if (!have_) return Ad(std::nan(""));
   if (index < 1 || index > q_.size())
     throw Error("gc[" + std::to_string(index) + "]: the model has " + std::to_string(q_.size()) +
                 " generalized coordinates");
@@ -287,7 +288,7 @@ Ad GcValues::matrixTimesGc(const std::string& mid, parameters::GcKind kind) {
   if (std::min(m.rows(), m.cols()) != 1 || std::max(m.rows(), m.cols()) != q_.size())
     throw Error(mid + "*gc: '" + mid + "' is " + std::to_string(m.rows()) + " by " + std::to_string(m.cols()) +
                 "; a row of " + std::to_string(q_.size()) + " is needed");
-  if (!have_) return Ad(0.0);
+  if (!have_) return Ad(std::nan(""));
   const Eigen::VectorXcd row = m.rows() == 1 ? Eigen::VectorXcd(m.row(0).transpose()) : Eigen::VectorXcd(m.col(0));
   return Ad(cplx(row.transpose() * q_) * factor(kind));
 }
@@ -377,7 +378,7 @@ std::vector<int> printColumns(const solutions::Solution& solution, const std::ve
 
 size_t printCurves(std::ostream& out, const solutions::Solution& solution, size_t first,
                    const std::vector<int>& columns, const OutputOptions& oo, int pageWidth,
-                   const std::string& curveWord, const PointSummary& summary) {
+                   const std::string& curveWord, const PointSummary& summary, bool nameTargets) {
   size_t targets = 0;
   for (size_t k = first; k < solution.curves.size(); ++k) {
     const auto& sc = solution.curves[k];
@@ -393,7 +394,8 @@ size_t printCurves(std::ostream& out, const solutions::Solution& solution, size_
       const auto& sp = sc.points[i];
       const bool isTarget = sp.kind == solutions::PointKind::Target;
       if (!(oo.printFull || i == 0 || i + 1 == sc.points.size() || isTarget)) continue;
-      out << "  " << std::setw(8) << (isTarget ? "target" : i == 0 ? "first" : i + 1 == sc.points.size() ? "last" : "");
+      const std::string target = nameTargets && !sp.targetParam.empty() ? sp.targetParam : "target";
+      out << "  " << std::setw(8) << (isTarget ? target : i == 0 ? "first" : i + 1 == sc.points.size() ? "last" : "");
       for (int col : columns) out << std::setw(14) << fmt(sp.values(col));
       if (oo.printGc && summary) out << "   " << summary(k - first, i);
       else if (oo.printGc) out << "   " << solutions::gcSummary(sp.gc, pageWidth - 40);

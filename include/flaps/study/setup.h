@@ -128,8 +128,9 @@ class Cuts {
 // Generalized coordinates for output-transformation parameters (5.7): gc,
 // gcdot = s gc, gcdotdot = s^2 gc, row*gc with a one-row matrix of the
 // database, "mid"[i,j], and d(p)/d(q) along a curve. While a solver works
-// the values are not known and read as zero (D itself must not depend on
-// them, checkLinearInGc); they are set when each point is recorded.
+// the values are not known and read as NaN, so that equations such as
+// gc[2]/gc[1] do not fail (D itself must not depend on them,
+// checkLinearInGc); they are set when each point is recorded.
 class GcValues : public parameters::ValueSource {
  public:
   explicit GcValues(const db::Database& database) : db_(database) {}
@@ -177,11 +178,13 @@ std::vector<int> printColumns(const solutions::Solution& solution, const std::ve
 // The summary of curves [first, end): a header line per curve ("Mode 1, cut 2:
 // 35 points"; `curveWord` replaces "Mode"), first, last and target points
 // (every point with print=full) with their gc summary (or `summary(k, i)` when
-// given), then the termination message. Returns the number of targets printed.
+// given), then the termination message; targets are labelled "target", or by
+// their target parameter when `nameTargets`. Returns the number of targets printed.
 using PointSummary = std::function<std::string(size_t curve, size_t point)>;
 size_t printCurves(std::ostream& out, const solutions::Solution& solution, size_t first,
                    const std::vector<int>& columns, const OutputOptions& oo, int pageWidth,
-                   const std::string& curveWord = "Mode", const PointSummary& summary = nullptr);
+                   const std::string& curveWord = "Mode", const PointSummary& summary = nullptr,
+                   bool nameTargets = false);
 
 // ESA plot files (8.3): <plotfile or id>.esa, or one file per cut
 // (<base>.<cut>.esa) unless nosplit, numbered on from existing files with continuecuts.

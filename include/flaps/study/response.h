@@ -1,0 +1,118 @@
+// The solve stage of fresp: steady-state frequency response (manual 1.1.4, 3.3;
+// decisions.md "fresp") of
+//
+//   D(i omega) q = f,   D = -omega^2 M + i omega (G + V) + (1 + i sdamp) K - dpress Q(i omega/vtas) + T
+//
+// at fixed flight conditions, D from stab_matrix.h with freq as the one
+// active (growth = 0). Excitations are force vectors (retained numbering) or
+// a unit displacement of a constrained coordinate: with C the constrained
+// set and F the free one,
+//
+//   D_FF q_F = f_F - D_FC q_C,  q_C given,
+//
+// and dq/domega from the same factorization (D_FF q_F' = -D'_FF q_F - D'_FC q_C,
+// D' = dD/domega exact from the parameter engine). Outputs are functions
+// x(omega, q) (a gc, an output-transformation parameter); their peaks are
+// the roots of g = d|x|^2/domega / 2 = Re(conj(x) x'), bracketed by the grid
+// and found by a safeguarded secant (Illinois) method; the grid is refined
+// where cubic Hermite interpolation of |x|^2 from its values and slopes at
+// the interval ends misses the midpoint value.
+#pragma once
+
+#include <complex>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "flaps/commands/stab_matrix.h"
+
+namespace flaps::study {
+
+// One column of the transfer matrix.
+struct Excitation {
+  std::string name;          // the force vector's id, or "gc3" for a constrained displacement
+  Eigen::VectorXcd force;    // retained numbering (constrained entries ignored)
+  int constrained = -1;      // retained index given a unit displacement, -1 for a force
+};
+
+// A response at one frequency (retained numbering).
+struct ResponsePoint {
+  double omega = 0.0;     // rad/s
+  Eigen::VectorXcd q;     // response
+  Eigen::VectorXcd dq;    // dq/domega
+};
+
+// An output: its complex value from omega and the response in full-set
+// numbering (expand()ed), and its derivative along the sweep.
+struct Output {
+  std::string name;  // column prefix: <name>mag, <name>phase
+  std::function<std::complex<double>(double omega, const Eigen::VectorXcd& qFull)> value;
+  // d value/d omega given dq/domega (full set); when empty a central
+  // difference in omega along q + h dq (exact for outputs linear in q and
+  // polynomial in s up to O(h^2)).
+  std::function<std::complex<double>(double omega, const Eigen::VectorXcd& qFull, const Eigen::VectorXcd& dqFull)>
+      derivative;
+};
+
+// D(i omega) singular (an undamped resonance on a grid point) or a non-finite response.
+struct ResponseFailure {
+  double omega;
+  std::string what;
+};
+
+class FrequencyResponse {
+ public:
+  // `constrained`: retained indices whose motion is prescribed.
+  FrequencyResponse(const commands::stabmodel::StabMatrix& dm, std::vector<int> constrained);
+
+  int order() const { return dm_.order(); }
+  Eigen::VectorXcd expand(const Eigen::VectorXcd& q) const { return dm_.expand(q); }
+  commands::stabmodel::StabMatrix& matrix() { return dm_; }
+
+  // The responses to every excitation at omega (rad/s), one factorization.
+  // Throws ResponseFailure.
+  std::vector<ResponsePoint> solve(double omega, const std::vector<Excitation>& excitations);
+  ResponsePoint solve(double omega, const Excitation& e) { return solve(omega, std::vector<Excitation>{e})[0]; }
+
+  // Solves counted since construction.
+  long factorizations() const { return factorizations_; }
+
+ private:
+  commands::stabmodel::StabMatrix dm_;
+  std::vector<int> constrained_, free_;
+  long factorizations_ = 0;
+};
+
+// |x|^2 and g = Re(conj(x) x') of an output at a response point.
+struct OutputSample {
+  std::complex<double> x;
+  double mag2 = 0.0, g = 0.0;
+};
+OutputSample sampleOutput(const Output& out, const FrequencyResponse& fr, const ResponsePoint& p);
+
+// Sweep options.
+struct SweepOptions {
+  double hermiteTol = 1e-3;  // relative midpoint error of |x|^2 that splits an interval
+  int maxDepth = 8;          // halvings of one grid interval
+  double peakTol = 1e-13;    // relative frequency tolerance of a located peak
+};
+
+struct Peak {
+  int output = 0;  // index into the outputs
+  ResponsePoint point;
+};
+
+struct Sweep {
+  std::vector<ResponsePoint> points;  // by increasing omega: grid, refinements and peaks
+  std::vector<Peak> peaks;            // also among points
+};
+
+// The response to one excitation over the grid (sorted omega, rad/s), refined
+// by the outputs in `refineOn` and with the peaks of those outputs located.
+// `gridPoints` are the responses at the grid (from a multi-excitation solve).
+Sweep sweep(FrequencyResponse& fr, const Excitation& e, std::vector<ResponsePoint> gridPoints,
+            const std::vector<Output>& outputs, const std::vector<int>& refineOn, const SweepOptions& opt);
+
+}  // namespace flaps::study

@@ -1,0 +1,371 @@
+// fresp: see fresp.h and docs/fresp.md. Shared stages in flaps/study/setup.h,
+// the response engine in flaps/study/response.h.
+#include "commands/fresp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "flaps/commands/stab_matrix.h"
+#include "flaps/core/error.h"
+#include "flaps/language/interpreter.h"
+#include "flaps/parameters/table.h"
+#include "flaps/solutions/solution.h"
+#include "flaps/study/response.h"
+#include "flaps/study/setup.h"
+
+namespace flaps::commands {
+
+namespace {
+
+using namespace stabmodel;
+using parameters::ParameterTable;
+using study::fmt;
+using Eigen::VectorXcd;
+
+// More outputs than this and peaks are located only for those named in peak=.
+constexpr size_t kDefaultPeakOutputs = 10;
+
+struct FrespOptions {
+  std::string id;
+  std::vector<std::string> forces;
+  const lang::Option* forceOpt = nullptr;
+  std::vector<int64_t> constrain;
+  const lang::Option* constrainOpt = nullptr;
+  int nfreq = 201;
+  bool logSpacing = false;
+  std::vector<std::string> outputs, peaks;
+  const lang::Option* outputOpt = nullptr;
+  const lang::Option* peakOpt = nullptr;
+};
+
+FrespOptions readFrespOptions(lang::OptionReader& opts) {
+  FrespOptions fo;
+  fo.id = opts.getString("id", "fresp");
+  fo.forces = opts.getStringList("force");
+  fo.forceOpt = opts.find("force");
+  fo.constrain = opts.getIntList("constrain");
+  fo.constrainOpt = opts.find("constrain");
+  fo.nfreq = static_cast<int>(opts.getInt("nfreq", 201));
+  if (fo.nfreq < 2) lang::fail(*opts.find("nfreq"), "nfreq must be at least 2");
+  const std::string spacing = opts.getString("spacing", "linear");
+  if (spacing != "linear" && spacing != "log") lang::fail(*opts.find("spacing"), "spacing is linear or log");
+  fo.logSpacing = spacing == "log";
+  fo.outputs = opts.getStringList("output");
+  fo.outputOpt = opts.find("output");
+  fo.peaks = opts.getStringList("peak");
+  fo.peakOpt = opts.find("peak");
+  return fo;
+}
+
+// The option of the call that defines `name` (freq[0.5:50]), for error locations.
+SourceLoc definitionLoc(const lang::CommandCall& call, const std::string& name) {
+  for (const auto& o : call.options) {
+    const std::string& k = o.key.text;
+    if (k.rfind(name, 0) == 0 && (k.size() == name.size() || k[name.size()] == '[' || k[name.size()] == '(' ||
+                                  k[name.size()] == '<'))
+      return o.loc;
+  }
+  return call.loc;
+}
+
+// The frequency grid (internal units, rad/s) from the limits of freq.
+std::vector<double> frequencyGrid(const ParameterTable& table, const FrespOptions& fo, const lang::CommandCall& call) {
+  const auto& p = table.get("freq");
+  const SourceLoc loc = definitionLoc(call, "freq");
+  if (!p.min || !p.max) throw Error("fresp: give the frequency range as limits of freq, e.g. freq[0.5:50] (Hz)", loc);
+  const double lo = *p.min, hi = *p.max;
+  if (!(lo >= 0.0) || !(hi > lo) || !std::isfinite(hi))
+    throw Error("fresp: the frequency range freq[" + fmt(lo) + ":" + fmt(hi) +
+                    "] is empty or negative: give 0 <= min < max",
+                loc);
+  if (fo.logSpacing && lo <= 0.0) throw Error("fresp: spacing=log needs a positive lower frequency limit", loc);
+  std::vector<double> w(fo.nfreq);
+  for (int i = 0; i < fo.nfreq; ++i) {
+    const double t = static_cast<double>(i) / (fo.nfreq - 1);
+    const double f = fo.logSpacing ? lo * std::pow(hi / lo, t) : lo + t * (hi - lo);
+    w[i] = f / p.factor();
+  }
+  return w;
+}
+
+// Force columns and constrained coordinates as excitations (retained numbering).
+std::vector<study::Excitation> excitationsOf(const FrespOptions& fo, const study::Model& model,
+                                             const std::vector<int>& constrained, Context& ctx) {
+  std::vector<study::Excitation> ex;
+  const int n = static_cast<int>(model.keep.size());
+  for (const auto& fid : fo.forces) {
+    auto entry = ctx.database.fetchOne(fid, fo.forceOpt->loc);
+    auto m = std::dynamic_pointer_cast<const db::Matrix>(entry.object);
+    if (!m) lang::fail(*fo.forceOpt, "'" + entry.id.str() + "' is a " + entry.object->kind() + ", not a force matrix");
+    const Eigen::MatrixXcd f = m->asComplex();
+    if (f.rows() != model.full && f.rows() != model.total)
+      lang::fail(*fo.forceOpt, "force '" + entry.id.str() + "' has " + std::to_string(f.rows()) +
+                                   " rows; the model has " + std::to_string(model.full) +
+                                   " generalized coordinates (the mass matrix's order)");
+    if (!f.allFinite()) lang::fail(*fo.forceOpt, "force '" + entry.id.str() + "' has non-finite entries");
+    for (Eigen::Index c = 0; c < f.cols(); ++c) {
+      study::Excitation e;
+      e.name = entry.id.str() + (f.cols() > 1 ? "[" + std::to_string(c + 1) + "]" : "");
+      e.force = VectorXcd::Zero(n);
+      for (int i = 0; i < n; ++i)
+        if (model.keep[i] < f.rows()) e.force(i) = f(model.keep[i], c);
+      ex.push_back(std::move(e));
+    }
+  }
+  for (size_t k = 0; k < constrained.size(); ++k) {
+    study::Excitation e;
+    e.name = "gc" + std::to_string(fo.constrain[k]);
+    e.force = VectorXcd::Zero(n);
+    e.constrained = constrained[k];
+    ex.push_back(std::move(e));
+  }
+  return ex;
+}
+
+// Retained indices of the constrained coordinates.
+std::vector<int> constrainedIndices(const FrespOptions& fo, const study::Model& model) {
+  std::vector<int> idx;
+  for (auto c : fo.constrain) {
+    auto it = std::find(model.keep.begin(), model.keep.end(), static_cast<int>(c - 1));
+    if (c < 1 || c > model.full || it == model.keep.end())
+      lang::fail(*fo.constrainOpt, "constrain: gc " + std::to_string(c) + " is not a retained structural coordinate");
+    const int i = static_cast<int>(it - model.keep.begin());
+    if (std::find(idx.begin(), idx.end(), i) != idx.end())
+      lang::fail(*fo.constrainOpt, "constrain: gc " + std::to_string(c) + " is given twice");
+    idx.push_back(i);
+  }
+  return idx;
+}
+
+// The outputs: gc<i> (full-set number) or a parameter of the table, e.g. an
+// output transformation n7tz = "n7tz*gcdotdot" (5.7).
+struct OutputSet {
+  std::vector<study::Output> outputs;
+  std::vector<int> peaks;  // indices of outputs whose peaks are located
+};
+
+OutputSet outputsOf(const FrespOptions& fo, const study::Model& model, const ParameterTable& table,
+                    StabMatrix& evaluator, study::GcValues& values) {
+  std::vector<std::string> names = fo.outputs;
+  if (names.empty())
+    for (int k : model.keep)
+      if (k < model.full) names.push_back("gc" + std::to_string(k + 1));
+  OutputSet set;
+  for (const auto& name : names) {
+    study::Output o;
+    o.name = name;
+    const bool isGc = name.size() > 2 && name.rfind("gc", 0) == 0 &&
+                      std::all_of(name.begin() + 2, name.end(), ::isdigit) && !table.contains(name);
+    if (isGc) {
+      const int i = std::stoi(name.substr(2));
+      if (i < 1 || i > model.total || std::find(model.keep.begin(), model.keep.end(), i - 1) == model.keep.end())
+        lang::fail(*fo.outputOpt, "output " + name + ": not a retained generalized coordinate");
+      o.value = [i](double, const VectorXcd& q) { return q(i - 1); };
+      o.derivative = [i](double, const VectorXcd&, const VectorXcd& dq) { return dq(i - 1); };
+    } else {
+      if (!table.contains(name))
+        lang::fail(*fo.outputOpt, "output " + name + ": neither gc<i> nor a parameter (define it in this fresp, "
+                                  "e.g. " + name + " = \"row*gcdotdot\")");
+      o.value = [name, &evaluator, &values](double omega, const VectorXcd& q) {
+        values.set(q, cplx(0.0, omega));
+        Eigen::VectorXd a(1);
+        a(0) = omega;
+        evaluator.setActives(a);
+        const auto& p = evaluator.table().get(name);
+        if (!p.determined) throw Error("fresp: output " + name + " cannot be evaluated from the response");
+        return p.external();
+      };
+    }
+    set.outputs.push_back(std::move(o));
+  }
+  const std::vector<std::string>& peakNames = fo.peaks;
+  if (peakNames.size() == 1 && peakNames[0] == "none") return set;
+  if (peakNames.empty()) {
+    if (set.outputs.size() <= kDefaultPeakOutputs)
+      for (size_t k = 0; k < set.outputs.size(); ++k) set.peaks.push_back(static_cast<int>(k));
+    return set;
+  }
+  for (const auto& p : peakNames) {
+    const int k = study::indexOf(names, p);
+    if (k < 0) lang::fail(*fo.peakOpt, "peak " + p + " is not among the outputs");
+    set.peaks.push_back(k);
+  }
+  return set;
+}
+
+// Appends the <output>mag and <output>phase columns after the table's.
+void addOutputColumns(solutions::Solution& solution, const OutputSet& set) {
+  for (const auto& o : set.outputs) {
+    solution.params.push_back({o.name + "mag", "|" + o.name + "|", ""});
+    solution.params.push_back({o.name + "phase", "phase of " + o.name, "deg"});
+  }
+}
+
+// Records one sweep as a curve; peaks are targets of <output>mag.
+solutions::SolutionCurve recordSweep(const study::Sweep& sw, const OutputSet& set, study::FrequencyResponse& fr,
+                                     StabMatrix& evaluator, study::GcValues& values, solutions::Solution& solution,
+                                     const study::OutputOptions& oo, size_t firstOutputColumn) {
+  solutions::SolutionCurve sc;
+  auto record = [&](const study::ResponsePoint& p) {
+    Eigen::VectorXd a(1);
+    a(0) = p.omega;
+    const VectorXcd qFull = fr.expand(p.q);
+    auto sp = study::recordPoint(evaluator, values, solution, a, qFull, oo.plot, {"freq"});
+    for (size_t k = 0; k < set.outputs.size(); ++k) {
+      const cplx x = set.outputs[k].value(p.omega, qFull);
+      sp.values(static_cast<Eigen::Index>(firstOutputColumn + 2 * k)) = std::abs(x);
+      sp.values(static_cast<Eigen::Index>(firstOutputColumn + 2 * k + 1)) = std::arg(x) * 180.0 / M_PI;
+    }
+    return sp;
+  };
+  for (const auto& p : sw.points) {
+    auto sp = record(p);
+    bool peak = false;
+    for (const auto& pk : sw.peaks)
+      if (pk.point.omega == p.omega) {  // one target per output peaking here
+        auto t = sp;
+        t.kind = solutions::PointKind::Target;
+        t.targetParam = set.outputs[pk.output].name + "mag";
+        sc.points.push_back(std::move(t));
+        peak = true;
+      }
+    if (!peak) sc.points.push_back(std::move(sp));
+  }
+  return sc;
+}
+
+}  // namespace
+
+std::vector<lang::OptionInfo> FrespCommand::options() const {
+  return {{"id", "solution identifier (default fresp)"},
+          {"source", "id of an earlier solution whose matrices, rset, eset and nrbm are used"},
+          {"mass", "mass matrix M"},
+          {"stif", "stiffness matrix K"},
+          {"gyro", "gyroscopic matrix G"},
+          {"vdamp", "viscous damping matrix V"},
+          {"gaf", "generalized aerodynamic matrix Q(p, mach)"},
+          {"controls", "control-law matrix T"},
+          {"eset", "rows and columns to remove"},
+          {"rset", "rows and columns to retain"},
+          {"nrbm", "number of rigid-body modes"},
+          {"force", "force vectors (from the force command): one excitation per column"},
+          {"constrain", "generalized coordinates given a unit displacement, one excitation each"},
+          {"nfreq", "number of frequencies of the sweep before refinement (default 201)"},
+          {"spacing", "linear (default) or log"},
+          {"output", "outputs: gc<i> or parameters (output transformations); default every gc"},
+          {"peak", "outputs whose peaks are located (default: every output, up to 10); none"},
+          {"print", "parameters to print; full, nogc"},
+          {"plot", "parameters written to the plot file"},
+          {"plotfile", "ESA plot file name"},
+          {"append", "append to an existing plot file"},
+          {"nosplit", "all cuts in one plot file"},
+          {"continuecuts", "continue cut numbering of existing plot files"}};
+}
+
+void FrespCommand::run(const lang::CommandCall& call, Context& ctx) {
+  const auto started = std::chrono::steady_clock::now();
+  if (!ctx.parameters) throw Error("fresp: the job has no parameter table");
+  ParameterTable& jobTable = *ctx.parameters;
+  std::ostream& out = *ctx.out;
+  lang::OptionReader opts(call, options());
+
+  // options -> parameter table -> model matrices
+  const FrespOptions fo = readFrespOptions(opts);
+  const study::OutputOptions oo = study::readOutputOptions(opts);
+  const auto source = study::readSource(opts, ctx.database);
+  const study::Model model = study::readModel(opts, call, ctx.database, source.get(), "fresp");
+  study::defineParameters(opts, jobTable, options(), "fresp");
+  jobTable.setActive({"freq"});
+  study::checkLinearInGc(jobTable, model, call.loc, "response");
+  const std::vector<double> grid = frequencyGrid(jobTable, fo, call);
+  const std::vector<int> constrained = constrainedIndices(fo, model);
+  const std::vector<study::Excitation> excitations = excitationsOf(fo, model, constrained, ctx);
+  if (excitations.empty()) throw Error("fresp: give force= (force vectors) or constrain= (coordinates)", call.loc);
+
+  // -> cuts -> solve -> record -> print
+  const study::Cuts cuts(jobTable);
+  auto solution = std::make_shared<solutions::Solution>();
+  solution->id = fo.id;
+  solution->settings = study::equationSettings(model, {"freq"});
+  study::GcValues solveValues(ctx.database), pointValues(ctx.database);
+  std::vector<size_t> cutFirst;
+  size_t totalPeaks = 0, outputColumn = 0;
+  long solves = 0;
+  for (size_t c = 0; c < cuts.size(); ++c) {
+    cuts.select(c, jobTable, out);
+    ParameterTable table = jobTable;
+    table.setFixed("growth", 0.0);  // steady state: s = i omega
+    // Without aerodynamics dpress multiplies nothing: flight conditions are optional.
+    if (!model.terms[kGaf].present()) {
+      ParameterTable probe = table;
+      try {
+        probe.evaluate({"dpress"});
+      } catch (Error&) {
+        table.setFixed("dpress", 0.0);
+      }
+    }
+    StabMatrix dm(table, {"freq"}, model.terms, model.keep, model.full, model.nrbm, model.required, AeroMod::None,
+                  model.controlStates);
+    dm.table().setValueSource(&solveValues);
+    study::FrequencyResponse fr(dm, constrained);
+    StabMatrix evaluator(dm);
+    evaluator.table().setValueSource(&pointValues);
+    const OutputSet set = outputsOf(fo, model, jobTable, evaluator, pointValues);
+    cutFirst.push_back(solution->curves.size());
+    try {
+      std::vector<std::vector<study::ResponsePoint>> gridPoints(excitations.size());
+      for (double w : grid) {
+        auto pts = fr.solve(w, excitations);
+        for (size_t e = 0; e < excitations.size(); ++e) gridPoints[e].push_back(std::move(pts[e]));
+      }
+      for (size_t e = 0; e < excitations.size(); ++e) {
+        const study::Sweep sw = study::sweep(fr, excitations[e], std::move(gridPoints[e]), set.outputs, set.peaks, {});
+        if (solution->params.empty()) {
+          Eigen::VectorXd a(1);
+          a(0) = sw.points.front().omega;
+          study::recordPoint(evaluator, pointValues, *solution, a, fr.expand(sw.points.front().q), oo.plot, {"freq"});
+          outputColumn = solution->params.size();
+          addOutputColumns(*solution, set);
+        }
+        auto sc = recordSweep(sw, set, fr, evaluator, pointValues, *solution, oo, outputColumn);
+        sc.mode = static_cast<int>(e + 1);
+        sc.cut = cuts.number(c);
+        sc.termination = "Sweep of " + excitations[e].name + ": " + std::to_string(sw.points.size()) +
+                         " frequencies (" + std::to_string(sw.points.size() - grid.size()) + " added), " +
+                         std::to_string(sw.peaks.size()) + " peaks";
+        totalPeaks += sw.peaks.size();
+        solution->curves.push_back(std::move(sc));
+      }
+    } catch (study::ResponseFailure& f) {
+      throw Error("fresp" + std::string(cuts.any() ? " (cut " + std::to_string(cuts.number(c)) + ")" : "") + ": " +
+                      f.what,
+                  call.loc);
+    }
+    solves += fr.factorizations();
+    std::vector<std::string> shown = {"freq"};
+    for (int k : set.peaks) shown.push_back(set.outputs[k].name + "mag");
+    study::printCurves(out, *solution, cutFirst.back(), study::printColumns(*solution, shown, cuts, oo.print), oo,
+                       ctx.output.pageWidth, "Excitation", nullptr, true);
+  }
+  // Plot files only once every cut is solved: nothing half-written.
+  study::PlotFiles plots(oo, fo.id, cuts.any());
+  for (size_t c = 0; c < cutFirst.size(); ++c) {
+    solutions::Solution part = *solution;
+    const size_t end = c + 1 < cutFirst.size() ? cutFirst[c + 1] : solution->curves.size();
+    part.curves.resize(end);
+    plots.addCut(part, cutFirst[c], static_cast<int>(c), out);
+  }
+  plots.finish(out);
+  out << totalPeaks << " peaks located\n";
+  study::storeSolution(ctx.database, solution);
+  if (ctx.output.timer > 0) {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    *ctx.err << "fresp timing: " << solution->curves.size() << " sweeps, " << solves << " factorizations in "
+             << fmt(secs, 4) << " s\n";
+  }
+}
+
+}  // namespace flaps::commands

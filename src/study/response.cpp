@@ -1,0 +1,234 @@
+// Frequency response: see flaps/study/response.h.
+#include "flaps/study/response.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/LU>
+
+namespace flaps::study {
+
+using Eigen::MatrixXcd;
+using Eigen::VectorXcd;
+using cplx = std::complex<double>;
+
+namespace {
+
+// Below this reciprocal condition number D(i omega) is taken as singular: a
+// resonance without damping sits on the frequency (rounding alone is ~1e-16).
+constexpr double kSingularRcond = 1e-13;
+
+MatrixXcd block(const MatrixXcd& m, const std::vector<int>& rows, const std::vector<int>& cols) {
+  MatrixXcd b(rows.size(), cols.size());
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (size_t j = 0; j < cols.size(); ++j) b(i, j) = m(rows[i], cols[j]);
+  return b;
+}
+
+std::string hz(double omega) {
+  std::ostringstream o;
+  o.precision(10);
+  o << omega / (2.0 * M_PI) << " Hz";
+  return o.str();
+}
+
+}  // namespace
+
+FrequencyResponse::FrequencyResponse(const commands::stabmodel::StabMatrix& dm, std::vector<int> constrained)
+    : dm_(dm), constrained_(std::move(constrained)) {
+  std::sort(constrained_.begin(), constrained_.end());
+  for (int i = 0; i < dm_.order(); ++i)
+    if (!std::binary_search(constrained_.begin(), constrained_.end(), i)) free_.push_back(i);
+}
+
+std::vector<ResponsePoint> FrequencyResponse::solve(double omega, const std::vector<Excitation>& excitations) {
+  Eigen::VectorXd a(1);
+  a(0) = omega;
+  MatrixXcd D;
+  std::vector<MatrixXcd> dD;
+  dm_.evaluate(a, D, dD);
+  const MatrixXcd& dDw = dD[0];
+  const int n = dm_.order(), ne = static_cast<int>(excitations.size());
+  const bool all = constrained_.empty();
+  // q_C of each excitation (columns) and the right-hand sides f_F - D_FC q_C.
+  MatrixXcd qC = MatrixXcd::Zero(constrained_.size(), ne);
+  for (int e = 0; e < ne; ++e)
+    if (excitations[e].constrained >= 0) {
+      auto it = std::find(constrained_.begin(), constrained_.end(), excitations[e].constrained);
+      qC(it - constrained_.begin(), e) = 1.0;
+    }
+  MatrixXcd rhs(free_.size(), ne);
+  for (int e = 0; e < ne; ++e)
+    for (size_t i = 0; i < free_.size(); ++i)
+      rhs(i, e) = excitations[e].constrained >= 0 ? cplx(0.0) : excitations[e].force(free_[i]);
+  MatrixXcd DFF, dFF, dFC;
+  if (all) {
+    DFF = D;
+  } else {
+    DFF = block(D, free_, free_);
+    dFF = block(dDw, free_, free_);
+    dFC = block(dDw, free_, constrained_);
+    rhs -= block(D, free_, constrained_) * qC;
+  }
+  Eigen::PartialPivLU<MatrixXcd> lu(DFF);
+  ++factorizations_;
+  const double rc = lu.rcond();
+  if (!(rc > kSingularRcond)) {
+    std::ostringstream m;
+    m << "D(i omega) is singular at freq = " << hz(omega) << " (reciprocal condition " << rc
+      << "): an undamped resonance on a grid frequency; move the frequency limits or add damping";
+    throw ResponseFailure{omega, m.str()};
+  }
+  const MatrixXcd qF = lu.solve(rhs);
+  const MatrixXcd drhs = all ? MatrixXcd(-dDw * qF) : MatrixXcd(-dFF * qF - dFC * qC);
+  const MatrixXcd dqF = lu.solve(drhs);
+  std::vector<ResponsePoint> out(ne);
+  for (int e = 0; e < ne; ++e) {
+    ResponsePoint& p = out[e];
+    p.omega = omega;
+    p.q = VectorXcd::Zero(n);
+    p.dq = VectorXcd::Zero(n);
+    for (size_t i = 0; i < free_.size(); ++i) {
+      p.q(free_[i]) = qF(i, e);
+      p.dq(free_[i]) = dqF(i, e);
+    }
+    for (size_t i = 0; i < constrained_.size(); ++i) p.q(constrained_[i]) = qC(i, e);
+    if (!p.q.allFinite() || !p.dq.allFinite())
+      throw ResponseFailure{omega, "the response to " + excitations[e].name + " is not finite at freq = " + hz(omega)};
+  }
+  return out;
+}
+
+OutputSample sampleOutput(const Output& out, const FrequencyResponse& fr, const ResponsePoint& p) {
+  const VectorXcd q = fr.expand(p.q), dq = fr.expand(p.dq);
+  OutputSample s;
+  s.x = out.value(p.omega, q);
+  cplx xp;
+  if (out.derivative) {
+    xp = out.derivative(p.omega, q, dq);
+  } else {
+    const double h = 1e-6 * std::max(1.0, std::fabs(p.omega));
+    xp = (out.value(p.omega + h, q + h * dq) - out.value(p.omega - h, q - h * dq)) / (2.0 * h);
+  }
+  s.mag2 = std::norm(s.x);
+  s.g = (std::conj(s.x) * xp).real();
+  return s;
+}
+
+namespace {
+
+class SweepBuilder {
+ public:
+  SweepBuilder(FrequencyResponse& fr, const Excitation& e, const std::vector<Output>& outputs,
+               const std::vector<int>& refineOn, const SweepOptions& opt)
+      : fr_(fr), e_(e), outputs_(outputs), refineOn_(refineOn), opt_(opt) {}
+
+  std::vector<OutputSample> samples(const ResponsePoint& p) const {
+    std::vector<OutputSample> s;
+    for (int k : refineOn_) s.push_back(sampleOutput(outputs_[k], fr_, p));
+    return s;
+  }
+
+  // Points strictly inside (a, b) that make cubic Hermite interpolation of
+  // every |x|^2 agree with its midpoint values.
+  void refine(const ResponsePoint& a, const std::vector<OutputSample>& sa, const ResponsePoint& b,
+              const std::vector<OutputSample>& sb, int depth, std::vector<ResponsePoint>& inside) {
+    if (depth >= opt_.maxDepth || refineOn_.empty()) return;
+    const double h = b.omega - a.omega;
+    ResponsePoint m = fr_.solve(0.5 * (a.omega + b.omega), e_);
+    const auto sm = samples(m);
+    bool split = false;
+    for (size_t k = 0; k < sm.size() && !split; ++k) {
+      const double pred = 0.5 * (sa[k].mag2 + sb[k].mag2) + (h / 4.0) * (sa[k].g - sb[k].g);  // y' = 2g
+      const double scale = std::max({sa[k].mag2, sb[k].mag2, sm[k].mag2});
+      split = std::fabs(pred - sm[k].mag2) > opt_.hermiteTol * scale;
+    }
+    if (!split) return;
+    refine(a, sa, m, sm, depth + 1, inside);
+    inside.push_back(m);
+    refine(m, sm, b, sb, depth + 1, inside);
+  }
+
+  // The peak of output k in (a, b), where g(a) > 0 > g(b): Illinois
+  // (regula falsi with halving of the retained end's value).
+  ResponsePoint peak(int k, ResponsePoint a, double ga, ResponsePoint b, double gb) {
+    ResponsePoint c = a;
+    int side = 0;
+    double prev = a.omega;
+    for (int it = 0; it < 200; ++it) {
+      const double w = (a.omega * gb - b.omega * ga) / (gb - ga);
+      c = fr_.solve(std::clamp(w, a.omega, b.omega), e_);
+      const double gc = sampleOutput(outputs_[k], fr_, c).g;
+      const double tol = opt_.peakTol * std::fabs(c.omega);
+      if (gc == 0.0 || std::fabs(b.omega - a.omega) <= tol || (it > 1 && std::fabs(c.omega - prev) <= tol)) break;
+      prev = c.omega;
+      if ((gc > 0) == (gb > 0)) {
+        b = c;
+        gb = gc;
+        if (side == -1) ga *= 0.5;
+        side = -1;
+      } else {
+        a = c;
+        ga = gc;
+        if (side == 1) gb *= 0.5;
+        side = 1;
+      }
+    }
+    return c;
+  }
+
+ private:
+  FrequencyResponse& fr_;
+  const Excitation& e_;
+  const std::vector<Output>& outputs_;
+  const std::vector<int>& refineOn_;
+  const SweepOptions& opt_;
+};
+
+}  // namespace
+
+Sweep sweep(FrequencyResponse& fr, const Excitation& e, std::vector<ResponsePoint> grid,
+            const std::vector<Output>& outputs, const std::vector<int>& refineOn, const SweepOptions& opt) {
+  SweepBuilder b(fr, e, outputs, refineOn, opt);
+  Sweep s;
+  std::vector<std::vector<OutputSample>> samples;
+  for (const auto& p : grid) samples.push_back(b.samples(p));
+  // Refinement where the curvature of |x|^2 is not resolved.
+  std::vector<std::vector<OutputSample>> allSamples;
+  for (size_t i = 0; i < grid.size(); ++i) {
+    if (i > 0) {
+      std::vector<ResponsePoint> inside;
+      b.refine(grid[i - 1], samples[i - 1], grid[i], samples[i], 0, inside);
+      for (auto& p : inside) {
+        allSamples.push_back(b.samples(p));
+        s.points.push_back(std::move(p));
+      }
+    }
+    s.points.push_back(grid[i]);
+    allSamples.push_back(samples[i]);
+  }
+  // Peaks: g = d|x|^2/domega / 2 changing from positive to negative.
+  std::vector<ResponsePoint> peaks;
+  for (size_t r = 0; r < refineOn.size(); ++r)
+    for (size_t i = 0; i + 1 < s.points.size(); ++i) {
+      const double ga = allSamples[i][r].g, gb = allSamples[i + 1][r].g;
+      if (ga > 0.0 && gb <= 0.0) {
+        Peak pk;
+        pk.output = refineOn[r];
+        pk.point = gb == 0.0 ? s.points[i + 1] : b.peak(refineOn[r], s.points[i], ga, s.points[i + 1], gb);
+        s.peaks.push_back(pk);
+      }
+    }
+  for (const auto& pk : s.peaks) s.points.push_back(pk.point);
+  std::stable_sort(s.points.begin(), s.points.end(),
+                   [](const ResponsePoint& x, const ResponsePoint& y) { return x.omega < y.omega; });
+  // A peak that fell on a grid point appears once.
+  s.points.erase(std::unique(s.points.begin(), s.points.end(),
+                             [](const ResponsePoint& x, const ResponsePoint& y) { return x.omega == y.omega; }),
+                 s.points.end());
+  return s;
+}
+
+}  // namespace flaps::study
