@@ -1,0 +1,137 @@
+// fresp and force end to end: a 1-dof deck whose peak is checked with
+// checkTarget against the closed form, plot files and export, and the bad
+// input the fresp issue lists (located errors, non-zero exit, nothing written).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "../stab/run_apex.h"
+
+using flaps::testing::runApex;
+using flaps::testing::ScratchDir;
+
+namespace {
+
+// m = 2, k = 800, viscous c (0 for none) as data blocks.
+std::string oneDof(double c) {
+  char buf[600];
+  std::snprintf(buf, sizeof buf,
+                "import { m1 }\nimport { k1 }\nimport { v1 }\n%%s\nend\n"
+                "m1 {{\n%%%%MatrixMarket matrix array real general\n%% mid: mass\n1 1\n2.0\n}}\n"
+                "k1 {{\n%%%%MatrixMarket matrix array real general\n%% mid: stif\n1 1\n800.0\n}}\n"
+                "v1 {{\n%%%%MatrixMarket matrix array real general\n%% mid: vdamp\n1 1\n%.17g\n}}\n",
+                c);
+  return buf;
+}
+
+std::string deck(double c, const std::string& commands, const std::string& blocks = "") {
+  const std::string t = oneDof(c);
+  const size_t at = t.find("%s");
+  return t.substr(0, at) + commands + t.substr(at + 2) + blocks;
+}
+
+}  // namespace
+
+TEST(FrespDeck, OneDofPeakMatchesTheClosedFormThroughCheckTarget) {
+  ScratchDir dir("fresp_1dof");
+  const double m = 2.0, k = 800.0, c = 0.5;
+  const double wpk = std::sqrt(k / m - c * c / (2 * m * m));
+  const double hmax = 1.0 / (c * std::sqrt(k / m - c * c / (4 * m * m)));
+  char check[400];
+  std::snprintf(check, sizeof check,
+                "vector<Real> wf = {%.17g};\nvector<Real> wh = {%.17g};\n"
+                "if (!checkTarget(\"fr\", \"gc1mag\", \"freq\", wf, 10)) exit(3);\n"
+                "if (!checkTarget(\"fr\", \"gc1mag\", \"gc1mag\", wh, 10)) exit(4);\n",
+                wpk / (2 * M_PI), hmax);
+  const auto r = runApex(dir.path(), deck(c, std::string("force { o=f, mass=mass, gc=1, mag=1 }\n"
+                                                         "fresp { id=fr, mass=mass, stif=stif, vdamp=vdamp, "
+                                                         "force=f, freq[0.5:10], nfreq=20 }\n"
+                                                         "export { id=fr, freq, gc1mag, gc1phase, o=frx.esa }\n") +
+                                                 check));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 peaks located"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "fr.esa"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "frx.esa"));
+}
+
+TEST(FrespDeck, ForceOfTheWrongLengthIsALocatedError) {
+  ScratchDir dir("fresp_len");
+  const auto r = runApex(dir.path(), deck(0.5, "force { o=f, order=3, gc=1 }\n"
+                                               "fresp { id=fr, mass=mass, stif=stif, force=f, freq[1:5] }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("deck.ax:5:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("force 'f' has 3 rows; the model has 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "fr.esa"));
+}
+
+TEST(FrespDeck, EmptyOrNegativeFrequencyLimitsAreLocatedErrors) {
+  for (const char* lim : {"freq[5:5]", "freq[-1:5]"}) {
+    ScratchDir dir("fresp_lim");
+    const auto r = runApex(dir.path(), deck(0.5, std::string("force { o=f, order=1, gc=1 }\n"
+                                                             "fresp { id=fr, mass=mass, stif=stif, force=f,\n  ") +
+                                                     lim + " }\n"));
+    EXPECT_NE(r.status, 0) << lim;
+    EXPECT_NE(r.output.find("deck.ax:6:3: error: fresp: the frequency range"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("is empty or negative"), std::string::npos) << r.output;
+  }
+  ScratchDir dir("fresp_swapped");
+  const auto r = runApex(dir.path(), deck(0.5, "force { o=f, order=1, gc=1 }\n"
+                                               "fresp { id=fr, mass=mass, stif=stif, force=f,\n  freq[6:2] }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("deck.ax:6:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("minimum is larger than maximum"), std::string::npos) << r.output;
+}
+
+TEST(FrespDeck, UndampedResonanceOnAGridPointSaysWhereAndWritesNothing) {
+  ScratchDir dir("fresp_sing");
+  // Three frequencies, the middle one sqrt(k/m)/(2 pi) = 3.183098862 Hz.
+  const double fn = std::sqrt(400.0) / (2 * M_PI);
+  char f[200];
+  std::snprintf(f, sizeof f, "fresp { id=fr, mass=mass, stif=stif, force=f, freq[0:%.17g], nfreq=3 }\n", 2 * fn);
+  const auto r = runApex(dir.path(), deck(0.0, std::string("force { o=f, order=1, gc=1 }\n") + f +
+                                                   "print { \"solution,id=fr\" }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("deck.ax:5:1: error: fresp: D(i omega) is singular at freq = 3.18309886"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "fr.esa"));
+}
+
+TEST(FrespDeck, BadForcesAndMissingExcitations) {
+  ScratchDir dir("fresp_bad");
+  auto r = runApex(dir.path(), deck(0.5, "force { o=f, order=2, gc=3 }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("force: coordinate 3 is outside 1..2"), std::string::npos) << r.output;
+  r = runApex(dir.path(), deck(0.5, "fresp { id=fr, mass=mass, stif=stif, freq[1:5] }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("give force= (force vectors) or constrain="), std::string::npos) << r.output;
+  r = runApex(dir.path(), deck(0.5, "fresp { id=fr, mass=mass, stif=stif, constrain=2, freq[1:5] }\n"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("constrain: gc 2 is not a retained structural coordinate"), std::string::npos)
+      << r.output;
+}
+
+TEST(FrespDeck, NodalForceThroughAModesMatrixIsPhiTransposeF) {
+  ScratchDir dir("fresp_nodal");
+  // Phi (3 nodal freedoms, 1 mode) = [0.5; -2; 1]: unit forces on rows 2 and 3 give
+  // f = -2 + 1 = -1; the response is the same as a generalized force of -1.
+  const auto r = runApex(dir.path(), deck(0.5,
+                                          "import { phiblock }\n"
+                                          "force { o=fn, modes=phi, dof=(2, 3) }\n"
+                                          "force { o=fg, order=1, gc=1, mag=1, phase=180 }\n"
+                                          "print { fn }\n"
+                                          "fresp { id=a, mass=mass, stif=stif, vdamp=vdamp, force=fn, "
+                                          "freq[1:5], nfreq=9 }\n"
+                                          "fresp { id=b, mass=mass, stif=stif, vdamp=vdamp, force=fg, "
+                                          "freq[1:5], nfreq=9 }\n"
+                                          "if (!checkTarget(\"a\", \"gc1mag\", \"gc1phase\", "
+                                          "targetValues(\"b\", \"gc1mag\", \"gc1phase\"), 10)) exit(5);\n"
+                                          "if (!checkTarget(\"a\", \"gc1mag\", \"freq\", "
+                                          "targetValues(\"b\", \"gc1mag\", \"freq\"), 12)) exit(6);\n",
+                                          "phiblock {{\n%%MatrixMarket matrix array real general\n% mid: phi\n"
+                                          "3 1\n0.5\n-2\n1\n}}\n"));
+  EXPECT_EQ(r.status, 0) << r.output;
+}
