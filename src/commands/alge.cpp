@@ -1,5 +1,6 @@
 #include "commands/alge.h"
 
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -177,6 +178,34 @@ AlgeCommand::AlgeCommand() {
   alge::registerAlgeParameterizedKind();
 }
 
+namespace {
+
+// A result with inf or nan entries from finite operands (a division by zero,
+// an overflow) is reported, not stored: it would only carry the fault further.
+void checkFinite(const ae::Dense& m, const std::vector<std::optional<ae::Dense>>& operands,
+                 const std::map<std::string, ae::Scalar>& temps, const ae::Equation& eq) {
+  auto finite = [](const ae::Dense& d) { return d.complex ? d.cx.allFinite() : d.re.allFinite(); };
+  if (finite(m)) return;
+  for (const auto& op : operands)
+    if (op && !finite(*op)) return;  // the operands carried it in
+  for (const auto& [name, s] : temps)
+    if (!std::isfinite(std::abs(s.v))) return;
+  Eigen::Index bad = 0, first = -1;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const ae::Complex z = m.at(i, j);
+      if (std::isfinite(z.real()) && std::isfinite(z.imag())) continue;
+      if (first < 0) first = j * m.rows() + i;
+      ++bad;
+    }
+  const Eigen::Index r = first % m.rows(), c = first / m.rows();
+  eq.fail(eq.rhsOffset, "the result has " + std::to_string(bad) + " entr" + (bad == 1 ? "y" : "ies") +
+                            " that are not finite (inf or nan) although every operand is finite, the first at (" +
+                            std::to_string(r + 1) + "," + std::to_string(c + 1) + ")");
+}
+
+}  // namespace
+
 void AlgeCommand::run(const lang::CommandCall& call, Context& ctx) {
   std::map<std::string, ae::Scalar> temps;
   db::Database& database = ctx.database;
@@ -308,6 +337,7 @@ void AlgeCommand::run(const lang::CommandCall& call, Context& ctx) {
       };
       ae::Value v = ae::evaluate(eq, source);
       std::optional<ae::Dense> m = ae::finalMatrix(eq, v);
+      if (m) checkFinite(*m, cache, temps, eq);
       if (!m) {
         if (driver >= 0)
           eq.fail(eq.rhsOffset, "a scalar result cannot be applied over the matrices a partial id selects");

@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "flaps/commands/parameter_options.h"
+#include "flaps/parameters/table.h"
+
 namespace flaps::commands {
 
 Registry& Registry::instance() {
@@ -48,7 +51,22 @@ void runWithBanner(Command& command, const lang::CommandCall& call, Context& ctx
   if (!opts.empty()) out << opts << '\n';
   out.flush();
   auto start = std::chrono::steady_clock::now();
-  command.run(call, ctx);
+  // Issue 17.6: a new parameter the command defines and nothing uses is most
+  // often a misspelling; say so (after the command, and before its error if it fails).
+  std::vector<std::string> before;
+  if (ctx.parameters) before = ctx.parameters->names();
+  auto warnUnused = [&] {
+    if (!ctx.parameters) return;
+    for (const auto& n : unusedNewParameters(call, *ctx.parameters, ctx.database, before))
+      *ctx.err << unusedParameterWarning(call, *ctx.parameters, n, before) << '\n';
+  };
+  try {
+    command.run(call, ctx);
+  } catch (...) {
+    warnUnused();
+    throw;
+  }
+  warnUnused();
   double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.2f", sec);

@@ -315,7 +315,7 @@ class MatrixRecorder : public parameters::EquationContext {
   MatrixRecorder(const Context& ctx, const SourceLoc& loc) : ctx_(ctx), loc_(loc) {}
   Ad parameter(const std::string& name) override {
     const auto* p = ctx_.parameters->find(name);
-    return Ad(p ? p->external() : parameters::cplx(0.0));
+    return Ad(p ? p->value : parameters::cplx(0.0));  // internal units, as element equations see them
   }
   Ad currentElement() override { return Ad(1.0); }
   Ad matrixElement(const std::string& mid, int row, int col) override {

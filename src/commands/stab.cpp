@@ -15,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "flaps/commands/parameter_options.h"
 #include "flaps/core/error.h"
 #include "flaps/formats/esa.h"
 #include "flaps/language/interpreter.h"
@@ -489,7 +490,9 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   subDefinitions("startregion", regionDefs);
 
   const std::string idOpt = opts.getString("id", "");
-  std::vector<std::string> actives = opts.getStringList("active");
+  std::vector<std::string> actives;
+  if (const auto* o = opts.find("active"); o && o->value) actives = defineParameterList(*o->value, jobTable);
+  else if (o) lang::fail(*o, "active needs a list of parameters, e.g. active=(vtas[0:500], freq[1:20], growth)");
   const std::string optimizeName = opts.getString("optimize", "");
   const bool optimizing = !optimizeName.empty();
   // aeromod (3.5.1, 3.5.2): corrections of k-only aerodynamics for growing or
@@ -1217,8 +1220,9 @@ bool agree(double a, double b, int64_t nsig) {
 
 void registerStabFunctions() {
   auto& reg = lang::FunctionRegistry::instance();
-  // targetValues(id, tparam, param): the param values (external units, ascending)
-  // of the targets of tparam in solution id (decisions.md).
+  // targetValues(id, tparam, param): the param values (external units) of the
+  // targets of tparam in solution id, by mode then along the curve, the same
+  // order for every param (decisions.md).
   reg.add("targetValues", [](const lang::FunctionCall& c) -> lang::RtValue {
     c.arity(3);
     const auto& sol = solutionFor(c);
@@ -1240,6 +1244,7 @@ void registerStabFunctions() {
     } catch (Error& e) {
       throw Error(c.name + ": " + e.what(), c.loc);
     }
+    std::sort(got.begin(), got.end());  // checkTarget compares sorted values (decisions.md)
     std::vector<double> want = c.realVector(3);
     std::sort(want.begin(), want.end());
     const int64_t nsig = c.integer(4);

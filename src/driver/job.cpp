@@ -57,13 +57,25 @@ extern "C" void onSignal(int sig) {
 
 void atExit() { removeTmpDir(); }
 
-int runShell(const std::string& line) {
-  std::cout.flush();
-  std::cerr.flush();
-  int rc = std::system(line.c_str());
+int exitStatus(int rc) {
   if (rc == -1) return 127;
   if (WIFEXITED(rc)) return WEXITSTATUS(rc);
   return 128;
+}
+
+// A `!` line; its standard output goes where cout statements go: after
+// output{out=file} into that file (10.3), copied through a pipe.
+int runShell(const std::string& line, std::ostream* out) {
+  std::cout.flush();
+  std::cerr.flush();
+  if (!out || out == &std::cout) return exitStatus(std::system(line.c_str()));
+  out->flush();
+  FILE* pipe = popen(line.c_str(), "r");
+  if (!pipe) return 127;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out->write(buf, static_cast<std::streamsize>(n));
+  out->flush();
+  return exitStatus(pclose(pipe));
 }
 
 }  // namespace
@@ -116,8 +128,9 @@ Job::Job(bool interactive) {
     commands::runWithBanner(*cmd, call, *ctx);
   };
   hooks.commandNames = [] { return commands::Registry::instance().names(); };
-  hooks.shell = runShell;
+  hooks.shell = [ctx](const std::string& line) { return runShell(line, ctx->out); };
   hooks.out = &std::cout;
+  hooks.currentOut = [ctx] { return ctx->out; };  // output{out=} moves cout statements too
   hooks.err = &std::cerr;
   hooks.host = ctx;
   interp_ = std::make_unique<lang::Interpreter>(hooks);

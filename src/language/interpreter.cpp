@@ -430,7 +430,8 @@ void Interpreter::exec(const Stmt& s) {
       throw ExitRequest{code};
     }
     case Stmt::Kind::Cout: {
-      std::ostream& out = hooks_.out ? *hooks_.out : std::cout;
+      std::ostream* o = outStream();
+      std::ostream& out = o ? *o : std::cout;
       for (const auto& item : s.items) {
         if (!item) out << '\n' << std::flush;
         else out << describe(eval(*item));
@@ -668,6 +669,12 @@ RtValue Interpreter::method(const Expr& e) {
   throw Error("unknown method '" + e.name + "' (known: size, push_back, clear)", e.loc);
 }
 
+std::ostream* Interpreter::outStream() const {
+  if (hooks_.currentOut)
+    if (std::ostream* o = hooks_.currentOut()) return o;
+  return hooks_.out;
+}
+
 RtValue Interpreter::callFunction(const Expr& e) {
   const Function* f = FunctionRegistry::instance().find(e.name);
   if (!f) {
@@ -679,7 +686,7 @@ RtValue Interpreter::callFunction(const Expr& e) {
   FunctionCall c;
   c.name = e.name;
   c.loc = e.loc;
-  c.out = hooks_.out;
+  c.out = outStream();
   c.host = hooks_.host;
   for (size_t i = 0; i < e.args.size(); ++i) c.args.push_back(eval(*e.args[i]));
   try {

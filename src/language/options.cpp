@@ -113,9 +113,16 @@ std::optional<std::complex<double>> parseNumber(std::string_view s) {
 [[noreturn]] void fail(const Value& v, const std::string& message) { throw Error(message, v.loc); }
 [[noreturn]] void fail(const Option& o, const std::string& message) { throw Error(message, o.loc); }
 
+// A literal beyond the range of a double reads as inf: an error, not a value.
+static void checkRange(const Value& v, const std::string& t, const std::optional<std::complex<double>>& z) {
+  if (z && !(std::isfinite(z->real()) && std::isfinite(z->imag())))
+    fail(v, "number \"" + t + "\" is out of range (magnitudes up to 1.8e308)");
+}
+
 double toReal(const Value& v) {
   std::string t = text(v);
   auto z = parseNumber(t);
+  checkRange(v, t, z);
   if (!z) fail(v, "expected a number, found \"" + t + "\"");
   if (z->imag() != 0) fail(v, "expected a real number, found the complex number \"" + t + "\"");
   return z->real();
@@ -124,6 +131,7 @@ double toReal(const Value& v) {
 std::complex<double> toComplex(const Value& v) {
   std::string t = text(v);
   auto z = parseNumber(t);
+  checkRange(v, t, z);
   if (!z) fail(v, "expected a (complex) number, found \"" + t + "\"");
   return *z;
 }
@@ -259,6 +267,7 @@ void checkRangeShape(const Value& v, const std::vector<Item>& w) {
 
 double realOf(const Value& v, const std::string& s) {
   auto z = parseNumber(s);
+  checkRange(v, s, z);
   if (!z || z->imag() != 0) fail(v, "expected a number in list, found \"" + s + "\"");
   return z->real();
 }

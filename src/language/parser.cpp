@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <map>
 
 #include "flaps/language/expand.h"
@@ -722,6 +723,7 @@ class Parser {
     }
     auto e = makeExpr(Expr::Kind::Real, start);
     e->realValue = std::strtod(t.c_str(), nullptr);
+    if (!std::isfinite(e->realValue)) error("number " + t + " is out of range (magnitudes up to 1.8e308)", start);
     return e;
   }
 

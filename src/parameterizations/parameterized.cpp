@@ -170,8 +170,10 @@ Ad parameterValue(const ParameterTable& table, const std::string& name, const Pa
   return Ad(a.value() * f, g);
 }
 
-// Element equations see parameters in external units with their gradients
-// with respect to the actives, and `[]` as the element after the earlier steps.
+// Element equations see parameters in internal units (5.2: computations are in
+// internal units, so "freq77*freq77*AEMHH[7,7]" of 6.3.1 is omega^2 times the
+// mass for freq77<HZPRS>) with their gradients with respect to the actives, and
+// `[]` as the element after the earlier steps.
 ActiveDerivatives evaluateNested(const ParameterizedMatrix& m, const ParameterTable& table,
                                  const ParameterValues* values) {
   if (!values) return m.evaluate(table);
@@ -185,7 +187,7 @@ class ElementContext : public parameters::EquationContext {
   ElementContext(const ParameterTable& table, const ParameterValues* values,
                  const std::map<std::string, ParameterizedPtr>& matrices)
       : table_(table), values_(values), matrices_(matrices) {}
-  Ad parameter(const std::string& name) override { return parameterValue(table_, name, values_, true); }
+  Ad parameter(const std::string& name) override { return parameterValue(table_, name, values_, false); }
   Ad currentElement() override { return current_; }
   Ad matrixElement(const std::string& mid, int row, int col) override {
     auto it = matrices_.find(mid);
@@ -252,6 +254,10 @@ ActiveDerivatives ParameterizedMatrix::run(const ParameterTable& table, const Pa
       std::vector<double> x;
       for (const auto& n : spline_->names()) {
         coords.push_back(parameterValue(table, n, values, true));
+        if (coords.back().value().imag() != 0.0)  // never silently its real part (issue 17.4)
+          throw Error("interpolation is over real values of " + n + ", which has the complex value (" +
+                      std::to_string(coords.back().value().real()) + "+i" +
+                      std::to_string(coords.back().value().imag()) + ")");
         x.push_back(coords.back().real());
       }
       ParamMatrix pm = spline_->evaluate(x);

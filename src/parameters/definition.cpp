@@ -52,10 +52,14 @@ struct Scan {
   const SourceLoc& where;
   std::size_t p = 0;
 
-  [[noreturn]] void fail(std::size_t at, const std::string& msg) const {
+  SourceLoc locAt(std::size_t at) const {
     SourceLoc loc = where;
     if (loc.column > 0) loc.column = where.column + static_cast<int>(at);
     else loc.column = static_cast<int>(at) + 1;
+    return loc;
+  }
+  [[noreturn]] void fail(std::size_t at, const std::string& msg) const {
+    const SourceLoc loc = locAt(at);
     throw Error("parameter definition \"" + std::string(s) + "\", column " + std::to_string(at + 1) +
                     ": " + msg,
                 loc);
@@ -263,6 +267,7 @@ ParameterDefinition parseParameterDefinition(std::string_view text, const Source
       const std::size_t close = text.find('>', open);
       if (close == std::string_view::npos) sc.fail(open, "missing '>' after the conversion");
       d.conversion = parseConversion(sc, open + 1, close);
+      d.conversionWhere = sc.locAt(open);
       sc.p = close + 1;
     } else if (c == '=') {
       ++sc.p;

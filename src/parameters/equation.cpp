@@ -132,7 +132,8 @@ bool parseScalar(std::string_view s, std::complex<double>& out) {
     out = v;
   }
   skipSpace(s, p);
-  return p == s.size();
+  // An out-of-range literal is not a value: as an equation it is reported at its column.
+  return p == s.size() && std::isfinite(out.real()) && std::isfinite(out.imag());
 }
 
 // ---------------------------------------------------------------------------
@@ -355,6 +356,8 @@ class Parser {
       cplx z;
       std::size_t q = p_;
       if (tryComplex(s_, q, z)) {
+        if (!std::isfinite(z.real()) || !std::isfinite(z.imag()))
+          fail(at, "number " + std::string(s_.substr(at, q - at)) + " is out of range (magnitudes up to 1.8e308)");
         p_ = q;
         Node n = make(K::Num, at);
         n->num = z;
@@ -368,6 +371,8 @@ class Parser {
     if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
       double v;
       if (!parseNumber(s_, p_, v)) fail(at, "malformed number");
+      if (!std::isfinite(v))
+        fail(at, "number " + std::string(s_.substr(at, p_ - at)) + " is out of range (magnitudes up to 1.8e308)");
       Node n = make(K::Num, at);
       n->num = v;
       return n;

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <functional>
 #include <set>
 #include <sstream>
+
+#include "flaps/parameters/constants.h"
 
 namespace flaps::parameters {
 
@@ -58,10 +61,37 @@ std::string Parameter::presentation() const {
   return s;
 }
 
-bool Parameter::withinLimits() const {
-  const double x = external().real();
-  return !(min && x < *min) && !(max && x > *max);
+bool Parameter::withinLimits() const { return withinLimits(external().real()); }
+
+bool Parameter::withinLimits(double x) const { return !(min && x < *min) && !(max && x > *max); }
+
+namespace {
+
+std::string limitsText(const std::optional<double>& min, const std::optional<double>& max) {
+  return "[" + (min ? formatNumber(*min) : "") + ":" + (max ? formatNumber(*max) : "") + "]";
 }
+
+// A value given to a real parameter must be real.
+void checkReal(const Parameter& p, cplx v, const SourceLoc& where) {
+  if (p.real() && v.imag() != 0.0)
+    throw Error("parameter " + p.name + " is real (table 5.1): the complex value " + formatNumber(v) +
+                    " is not accepted",
+                where);
+}
+
+// A value given to parameter p (external units) must be real for a real
+// parameter and lie within the limits (5.1: the acceptable values).
+void checkGiven(const Parameter& p, const std::optional<double>& min, const std::optional<double>& max, cplx v,
+                const SourceLoc& where) {
+  checkReal(p, v, where);
+  const double x = v.real();
+  if ((min && x < *min) || (max && x > *max))
+    throw Error("parameter " + p.name + " = " + formatNumber(v) + " is outside its limits " + limitsText(min, max) +
+                    " (5.1: the acceptable values, external units)",
+                where);
+}
+
+}  // namespace
 
 namespace {
 // Built-ins used only when nothing else can be derived: 5.17 takes the
@@ -123,7 +153,83 @@ const Parameter& ParameterTable::define(std::string_view text, const SourceLoc& 
   return define(parseParameterDefinition(text, where));
 }
 
+namespace {
+
+bool sameUnits(const std::string& a, const std::string& b) {  // 5.1: units are not case sensitive
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(x) == std::tolower(y); });
+}
+
+// Up to three names close to `word`, closest first.
+std::vector<std::string> closeNames(const std::string& word, std::vector<std::string> candidates) {
+  std::vector<std::string> out;
+  for (std::string n; out.size() < 3 && !(n = nearestName(word, candidates)).empty();) {
+    out.push_back(n);
+    candidates.erase(std::find(candidates.begin(), candidates.end(), n));
+  }
+  return out;
+}
+
+std::string listed(const std::vector<std::string>& names, const char* sep = ", ") {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? sep : "") + names[i];
+  return s;
+}
+
+// 5.2: a conversion is a factor (a number or a constant of 2.5) with optional
+// unit strings. A conversion of units alone does not say how a value converts,
+// so it is taken only where it restates what the parameter already has (alt<ft>,
+// the standard presentation of 5.5); <m> for alt, <km>, <PSFPPSI> are errors.
+void checkUnitsOnly(const ParameterDefinition& d, const Parameter* existing) {
+  const Conversion& c = *d.conversion;
+  if (existing && existing->conversion) {
+    const Conversion& e = *existing->conversion;
+    if (sameUnits(e.external, c.external) && sameUnits(e.internal, c.internal) &&
+        (e.form == Conversion::Form::UnitsOnly || e.factor == 1.0))
+      return;
+  }
+  std::string msg = "conversion <" + c.external + "> of " + d.name + " has no factor";
+  std::vector<std::string> constantNames;
+  for (const auto& k : constants()) constantNames.push_back(k.name);
+  // Short words are units (m, ft, in), not misspelt constants.
+  const auto close = c.external.size() >= 3 ? closeNames(c.external, constantNames) : std::vector<std::string>{};
+  if (!close.empty()) msg += " (" + c.external + " is not a constant of 2.5; did you mean " + listed(close, " or ") + "?)";
+  if (existing && existing->conversion)
+    msg += "; " + d.name + " is kept in " +
+           (existing->conversion->internal.empty() ? std::string("no particular units")
+                                                   : existing->conversion->internal) +
+           " internally";
+  msg += ". A conversion is a factor that takes internal values to external ones, a number or a constant (" +
+         listed(constantNames, " ") + "), with optional units external/internal: <0.3048 m/ft>, <144 psf/psi>, " +
+         "<HZPRS>, <1 deg> for the same units outside and in";
+  throw Error(msg, d.conversionWhere);
+}
+
+}  // namespace
+
 const Parameter& ParameterTable::define(const ParameterDefinition& d) {
+  if (d.conversion && d.conversion->form == Conversion::Form::UnitsOnly) checkUnitsOnly(d, find(d.name));
+  {
+    Parameter probe;
+    if (const Parameter* old = find(d.name)) probe = *old;
+    probe.name = d.name;
+    if (d.hasLimits) {
+      if (d.min) probe.min = d.min;
+      if (d.max) probe.max = d.max;
+    }
+    if (probe.min && probe.max && *probe.min > *probe.max)
+      throw Error("parameter " + d.name + ": the limits " + limitsText(probe.min, probe.max) + " are empty", d.where);
+    std::vector<cplx> given = d.values;
+    if (d.rhs == ParameterDefinition::Rhs::Equation && d.equation.isLiteral()) {
+      struct NoParams : EquationContext {
+        Ad parameter(const std::string&) override { return Ad(0.0); }
+      } none;
+      given = {d.equation.evaluate(none).value()};
+    }
+    // Limits are checked when the value is used (evaluate): 5.8 calls
+    // Ail[0:10]<HZPRS> = 12345 a valid definition.
+    for (const cplx& v : given) checkReal(probe, v, d.where);
+  }
   auto [it, created] = params_.try_emplace(d.name);
   Parameter& p = it->second;
   if (created) {
@@ -136,8 +242,8 @@ const Parameter& ParameterTable::define(const ParameterDefinition& d) {
     if (d.max) p.max = d.max;
   }
   // A new conversion keeps the internal value: computations use it, and the
-  // factor changes only how it is presented (5.2.1).
-  if (d.conversion) p.conversion = d.conversion;
+  // factor changes only how it is presented (5.2.1). Units alone restate the old.
+  if (d.conversion && d.conversion->form != Conversion::Form::UnitsOnly) p.conversion = d.conversion;
   solved_.reset();
   auto leaveActive = [&] {
     if (p.state == ParamState::Active) actives_.erase(std::find(actives_.begin(), actives_.end(), p.name));
@@ -149,6 +255,7 @@ const Parameter& ParameterTable::define(const ParameterDefinition& d) {
       p.state = ParamState::Fixed;
       p.values.clear();
       p.value = d.values[0] / p.factor();
+      p.given = true;
       break;
     case ParameterDefinition::Rhs::Values:
       leaveActive();
@@ -156,6 +263,7 @@ const Parameter& ParameterTable::define(const ParameterDefinition& d) {
       p.values = d.values;
       p.currentIndex = 0;
       p.value = p.values[0] / p.factor();
+      p.given = true;
       break;
     case ParameterDefinition::Rhs::Equation:
       if (d.equation.isLiteral()) {  // "(5)" or "-(2)": a value after all
@@ -166,6 +274,7 @@ const Parameter& ParameterTable::define(const ParameterDefinition& d) {
         p.state = ParamState::Fixed;
         p.values.clear();
         p.value = d.equation.evaluate(none).value() / p.factor();
+        p.given = true;
         break;
       }
       leaveActive();
@@ -199,6 +308,8 @@ void ParameterTable::setActive(const std::vector<std::string>& names) {
 void ParameterTable::setFixed(const std::string& name, cplx externalValue) {
   solved_.reset();
   Parameter& p = mutableGet(name);
+  checkReal(p, externalValue, {});
+  p.given = true;
   if (p.state == ParamState::Active) actives_.erase(std::find(actives_.begin(), actives_.end(), name));
   p.state = ParamState::Fixed;
   p.values.clear();
@@ -209,6 +320,8 @@ void ParameterTable::setValues(const std::string& name, const std::vector<cplx>&
   solved_.reset();
   if (ext.empty()) throw Error("no values given for parameter " + name);
   Parameter& p = mutableGet(name);
+  for (const cplx& v : ext) checkReal(p, v, {});
+  p.given = true;
   if (p.state == ParamState::Active) actives_.erase(std::find(actives_.begin(), actives_.end(), name));
   p.state = ParamState::MultiFixed;
   p.values = ext;
@@ -245,8 +358,15 @@ void ParameterTable::removeEquation(const std::string& name) {
   if (p.state == ParamState::Derived && builtinsFor(name).empty()) p.state = ParamState::Fixed;
 }
 
+void ParameterTable::checkValue(const std::string& name, cplx externalValue) const {
+  const Parameter& p = get(name);
+  checkGiven(p, p.min, p.max, externalValue, {});
+}
+
 void ParameterTable::setValue(const std::string& name, cplx externalValue) {
-  setInternalValue(name, externalValue / get(name).factor());
+  const Parameter& p = get(name);
+  checkReal(p, externalValue, {});
+  setInternalValue(name, externalValue / p.factor());
 }
 
 void ParameterTable::setInternalValue(const std::string& name, cplx v) {
@@ -395,7 +515,7 @@ class TableContext : public EquationContext {
     if (it == ps_.end()) throw Error("undefined parameter " + name);
     const Parameter& p = it->second;
     if (!p.determined) throw Error("parameter " + name + " has no value (it cannot be derived)");
-    return Ad(p.value, p.gradient) * p.factor();
+    return Ad(p.value, p.gradient);  // internal units (5.2: all computations are in internal units)
   }
   Ad derivative(const std::string& pn, const std::string& qn) override {
     auto q = std::find(actives_.begin(), actives_.end(), qn);
@@ -403,7 +523,7 @@ class TableContext : public EquationContext {
     if (pit == ps_.end()) throw Error("undefined parameter " + pn + " in d(" + pn + ")/d(" + qn + ")");
     if (qit == ps_.end()) throw Error("undefined parameter " + qn + " in d(" + pn + ")/d(" + qn + ")");
     if (src_ && src_->curveTangent() && pit->second.determined && qit->second.determined) {
-      // Along the curve: (grad p . t) / (grad q . t), in external units.
+      // Along the curve: (grad p . t) / (grad q . t), in internal units.
       const auto& t = *src_->curveTangent();
       auto along = [&](const Parameter& x) {
         cplx d = 0.0;
@@ -413,13 +533,13 @@ class TableContext : public EquationContext {
       const cplx dq = along(qit->second);
       if (std::abs(dq) == 0.0)
         throw Error("d(" + pn + ")/d(" + qn + "): " + qn + " does not change along the curve here");
-      return Ad(along(pit->second) / dq * pit->second.factor() / qit->second.factor());
+      return Ad(along(pit->second) / dq);
     }
     if (q != actives_.end() && pit->second.determined) {
-      // External units on both sides: d(f_p p)/d(f_q q). Second derivatives are
-      // not carried, so the result has no gradient.
+      // Internal units on both sides. Second derivatives are not carried, so
+      // the result has no gradient.
       const std::size_t j = static_cast<std::size_t>(q - actives_.begin());
-      return Ad(pit->second.gradient.at(j) * pit->second.factor() / qit->second.factor());
+      return Ad(pit->second.gradient.at(j));
     }
     if (src_) return src_->derivative(pn, qn);
     return EquationContext::derivative(pn, qn);
@@ -464,6 +584,30 @@ void ParameterTable::evaluate(const std::vector<std::string>& required) {
     get(n);
     if (const auto* f = rep.failure(n)) throw Error("parameter " + n + " cannot be derived: " + f->reason);
   }
+  compute(rep, nullptr);
+}
+
+std::set<std::string> ParameterTable::evaluateFor(const std::vector<std::string>& names) {
+  const SolveReport& rep = cachedSolve();
+  // Walk the chosen equations back from `names` to everything they read.
+  std::set<std::string> needed;
+  for (const auto& n : names)
+    if (contains(n)) needed.insert(n);
+  for (auto c = rep.order.rbegin(); c != rep.order.rend(); ++c) {
+    if (!needed.count(c->name)) continue;
+    if (c->builtin) {
+      needed.insert(c->builtin->inputs.begin(), c->builtin->inputs.end());
+    } else {
+      const auto& r = params_.at(c->name).equation.refs();
+      needed.insert(r.parameters.begin(), r.parameters.end());
+      for (const auto& d : r.derivatives) needed.insert(d.substr(0, d.find('/')));
+    }
+  }
+  compute(rep, &needed);
+  return needed;
+}
+
+void ParameterTable::compute(const SolveReport& rep, const std::set<std::string>* only) {
   const std::size_t na = actives_.size();
   for (auto& [n, p] : params_) {
     p.determined = false;
@@ -475,6 +619,11 @@ void ParameterTable::evaluate(const std::vector<std::string>& required) {
       p.determined = true;
       p.source = "active";
     } else if (p.state == ParamState::Fixed || p.state == ParamState::MultiFixed) {
+      if (p.given) {  // limits may have come after the value (mach=0.9, then mach[0:0.8])
+        if (p.state == ParamState::Fixed) checkGiven(p, p.min, p.max, p.external(), {});
+        else
+          for (const cplx& v : p.values) checkGiven(p, p.min, p.max, v, {});
+      }
       p.gradient = Gradient(na);
       p.determined = true;
       p.source = "fixed";
@@ -482,11 +631,12 @@ void ParameterTable::evaluate(const std::vector<std::string>& required) {
   }
   TableContext ctx(params_, actives_, source_);
   for (const auto& c : rep.order) {
+    if (only && !only->count(c.name)) continue;
     Parameter& p = params_.at(c.name);
     Ad v;
     try {
       if (!p.equation.empty()) {
-        v = p.equation.evaluate(ctx) / p.factor();
+        v = p.equation.evaluate(ctx);  // the equation gives the internal value
         p.source = "user";
       } else {
         const BuiltinEquation* eq = c.builtin;

@@ -18,9 +18,16 @@ int Solution::column(const std::string& name) const {
 }
 
 std::vector<const SolutionPoint*> Solution::targets(const std::string& tparam) const {
+  // By mode (then cut), then along the curve: one order for every param, so two
+  // targetValues calls pair up point by point (decisions.md).
+  std::vector<const SolutionCurve*> order;
+  for (const auto& c : curves) order.push_back(&c);
+  std::stable_sort(order.begin(), order.end(), [](const SolutionCurve* a, const SolutionCurve* b) {
+    return a->mode != b->mode ? a->mode < b->mode : a->cut < b->cut;
+  });
   std::vector<const SolutionPoint*> out;
-  for (const auto& c : curves)
-    for (const auto& p : c.points)
+  for (const SolutionCurve* c : order)
+    for (const auto& p : c->points)
       // An empty targetParam (targets imported from ESA files) answers for any.
       if (p.kind == PointKind::Target && (tparam.empty() || p.targetParam.empty() || p.targetParam == tparam))
         out.push_back(&p);
@@ -32,7 +39,6 @@ std::vector<double> Solution::targetValues(const std::string& tparam, const std:
   if (col < 0) throw Error("solution '" + id + "' has no parameter '" + param + "'");
   std::vector<double> v;
   for (const auto* p : targets(tparam)) v.push_back(p->values(col));
-  std::sort(v.begin(), v.end());
   return v;
 }
 

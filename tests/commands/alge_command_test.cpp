@@ -396,3 +396,21 @@ TEST(AlgeCommand, EnvironmentVariablesInEquations) {
   EXPECT_EQ(job.get("a").real()(0, 1), 4.0);
   ::unsetenv("FLAPS_ALGE_TEST_SCALE");
 }
+
+// Issue 17.3: out-of-range literals are errors at their column; a result with inf or nan
+// entries from finite operands is an error, not a stored matrix.
+TEST(AlgeCommand, OutOfRangeLiteralsAndNonFiniteResults) {
+  Job job;
+  job.put("B", MatrixXd::Ones(2, 2));
+  // Deck line "alge { a = 1e400*I{size=2} }": the literal starts at column 12.
+  Error e = job.fault("alge", " a = 1e400*I{size=2} ");
+  EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  EXPECT_EQ(e.where().column, 12);
+  EXPECT_FALSE(job.has("a"));
+  e = job.fault("alge", " c = 1e200*B*1e200 ");
+  EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("(1,1)"), std::string::npos) << e.what();
+  EXPECT_FALSE(job.has("c"));
+  job.run("alge", " d = 1e200*B*1e100 ");
+  EXPECT_DOUBLE_EQ(job.get("d").real()(1, 1), 1e300);
+}

@@ -10,6 +10,7 @@
 
 #include "flaps/commands/alge_parameterized.h"
 #include "flaps/commands/command.h"
+#include "flaps/commands/parameter_options.h"
 #include "flaps/formats/esa.h"
 #include "flaps/formats/universal.h"
 #include "flaps/language/parser.h"
@@ -385,13 +386,14 @@ TEST(ParamCommand, AbcdLawFromAFileAndPlot) {
 }
 
 TEST(ParamCommand, ElementEquationsReadParameterizedMatrices) {
-  // 6.3.1's first method with a mass that is itself a function of cg: K22 = (2 pi f2)^2 Mass22(cg).
+  // 6.3.1's first method with a mass that is itself a function of cg: K22 = (2 pi f2)^2 Mass22(cg),
+  // f2 given in Hz and seen by the equation in rad/s (5.2).
   Job job;
   massJob(job);
   MatrixXd K(3, 3);
   K << 400, -20, 0, -20, 900, 0, 0, 0, 2500;
   job.put("GSTIF", K);
-  job.run("param { i = GSTIF, o = Stif, f2(Freq 2)<HZPRS>[0:10] = 3, [2,2] = \"pow(2*PI*f2, 2)*Mass[2,2]\","
+  job.run("param { i = GSTIF, o = Stif, f2(Freq 2)<HZPRS>[0:10] = 3, [2,2] = \"f2*f2*Mass[2,2]\","
           " [1,3] = \"[] + GM1[1,1]\" }");
   auto s = job.param("Stif");
   ASSERT_TRUE(s);
@@ -457,4 +459,111 @@ TEST(ParamCommand, ParameterDefinitionsInAnyOrder) {
   // A misspelt option is still reported as one.
   Error e = job.fault("param { i = A, o = Q, degre = 2 }");
   EXPECT_NE(std::string(e.what()).find("did you mean 'degree'"), std::string::npos) << e.what();
+}
+
+// Issue 17.1: the manual's own 6.3.1 example gives omega^2 (rad/s)^2 times the mass, the
+// same stiffness as bmfgc (10.15.3), and a phase given in degrees through <DPR> is radians
+// inside the equation.
+TEST(ParamCommand, ElementEquationsSeeInternalValues) {
+  Job job;
+  MatrixXd K = MatrixXd::Identity(3, 3) * 100.0, M(3, 3);
+  M << 2, 0.1, 0, 0.1, 3, 0.2, 0, 0.2, 4;
+  job.put("AEKHH", K);
+  job.put("AEMHH", M);
+  job.run("param { i = AEKHH, o = Stif, freq77(G.C. 77 Freq)<HZPRS>, [3,3] = \"freq77*freq77*AEMHH[3,3]\" }");
+  job.run("param { i = AEKHH, o = Bm, mass = AEMHH, bmfgc = 3{f3(G.C. 3 Freq)<HZPRS> = 1} }");
+  job.run("alge { k = Stif{freq77=2.5}, b = Bm{f3=2.5} }");
+  const double w = 2 * M_PI * 2.5;
+  EXPECT_LT(std::abs(job.value("k")(2, 2) - w * w * 4.0), 1e-12 * w * w * 4.0) << job.value("k")(2, 2);
+  EXPECT_LT(std::abs(job.value("k")(2, 2) - job.value("b")(2, 2)), 1e-12 * w * w * 4.0);
+  job.run("param { i = AEKHH, o = Ph, ph(Phase)<DPR> = 60, [1,1] = \"[]*cos(ph)\" }");
+  job.run("alge { c = Ph{ph=60}, c0 = Ph{ph=0} }");
+  EXPECT_NEAR(job.value("c")(0, 0).real(), 50.0, 1e-12);
+  EXPECT_NEAR(job.value("c0")(0, 0).real(), 100.0, 1e-12);
+}
+
+// Issue 17.8: values in braces take part in the derivation of the standard parameters.
+TEST(ParamEvaluation, BracesDeriveStandardParameters) {
+  Job job;
+  job.put("Z", MatrixXd::Zero(3, 2));
+  job.run("param { i = Z, o = P, [1,1] = \"[] + mach\", [1,2] = \"[] + veas\", [2,1] = \"[] + vcas\","
+          " [2,2] = \"[] + dpress\", [3,1] = \"[] + rho\", [3,2] = \"[] + vsound\" }");
+  job.run("alge { pv = P{alt=35000, vtas=500} }");
+  parameters::ParameterTable t;
+  t.setFixed("alt", 35000.0);
+  t.setFixed("vtas", 500.0);
+  t.evaluate({"mach", "veas", "vcas", "dpress", "rho", "vsound"});
+  const MatrixXcd pv = job.value("pv");
+  const char* names[3][2] = {{"mach", "veas"}, {"vcas", "dpress"}, {"rho", "vsound"}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const double want = t.value(names[i][j]).real();  // internal: what the equations see
+      EXPECT_GT(std::abs(want), 0.0) << names[i][j];
+      EXPECT_LT(std::abs(pv(i, j) - want), 1e-13 * std::abs(want)) << names[i][j] << " " << pv(i, j);
+    }
+  // Mach at 500 knots and 35000 ft by hand from the 1976 atmosphere: geopotential height,
+  // the troposphere's lapse rate, a = sqrt(gamma R T).
+  const double z = 35000 * 0.3048e-3, h = 6356.766 * z / (6356.766 + z), T = 288.15 - 6.5 * h;
+  const double aKnots = std::sqrt(1.4 * 287.05287 * T) * 3600.0 / 1852.0;
+  EXPECT_NEAR(pv(0, 0).real(), 500.0 / aKnots, 1e-6);
+  // A value given for one of the matrix's own parameters still wins.
+  job.run("alge { pm = P{alt=35000, vtas=500, mach=0.5} }");
+  EXPECT_EQ(job.value("pm")(0, 0), std::complex<double>(0.5));
+  // A name that is neither used nor derives anything is still an error, at the item.
+  for (const char* deck : {"alge { x = P{altt=35000, vtas=500} }", "alge { x = P{alt=35000, vtas=500, freq=3} }"}) {
+    Error e = job.fault(deck);
+    EXPECT_NE(std::string(e.what()).find("is not a function of"), std::string::npos) << e.what();
+    EXPECT_GT(e.where().column, 1) << deck;
+  }
+  // Issue 17.4/17.5: values in braces are held to realness and limits.
+  EXPECT_NE(std::string(job.fault("alge { x = P{alt=35000, vtas=(500+3i)} }").what()).find("real"), std::string::npos);
+  EXPECT_NE(std::string(job.fault("alge { x = P{alt=35000, vtas=5000} }").what()).find("limits"), std::string::npos);
+  // The job's table is untouched by the evaluation.
+  EXPECT_EQ(job.ctx.parameters->get("alt").state, parameters::ParamState::Derived);
+}
+
+// Issue 17.6: a new parameter that nothing uses is a warning with the close names.
+TEST(ParamCommand, UnusedNewParameterIsAWarning) {
+  Job job;
+  job.put("A", MatrixXd::Identity(2, 2));
+  std::ostringstream err;
+  job.ctx.err = &err;
+  auto banner = [&](const std::string& text) {
+    lang::Deck d = lang::parseDeck(text + "\n", "deck.ax");
+    commands::runWithBanner(*commands::Registry::instance().find(d.statements[0]->command->name),
+                            *d.statements[0]->command, job.ctx);
+  };
+  banner("param { i = A, o = P, [1,1] = \"w*[]\", w = 2, altt = 20000 }");
+  EXPECT_NE(err.str().find("deck.ax:1:"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("new parameter altt that nothing uses (did you mean alt?)"), std::string::npos)
+      << err.str();
+  EXPECT_EQ(err.str().find("parameter w "), std::string::npos) << err.str();  // the matrix uses w
+  err.str("");
+  // Used elsewhere in the command, or derived (a result): no warning.
+  banner("param { i = A, o = Q, g2 = 2, [2,2] = \"g2*[]\", ratio = \"g2*2\" }");
+  EXPECT_EQ(err.str(), "");
+}
+
+// Issue 17.7: limits inside a list of actives (7.6: active=(gc33[0.02:2],freq,vtas)).
+TEST(ParameterOptions, ActiveListTakesLimits) {
+  parameters::ParameterTable t;
+  lang::Deck d = lang::parseDeck("stab { active=(vtas[1:400], freq[1:20], growth) }\n", "deck.ax");
+  const lang::Option& o = d.statements[0]->command->options[0];
+  ASSERT_TRUE(o.value);
+  std::vector<std::string> names = commands::defineParameterList(*o.value, t);
+  EXPECT_EQ(names, (std::vector<std::string>{"vtas", "freq", "growth"}));
+  EXPECT_EQ(*t.get("vtas").min, 1.0);
+  EXPECT_EQ(*t.get("vtas").max, 400.0);
+  EXPECT_EQ(*t.get("freq").max, 20.0);
+  // A misspelt name is still an undefined parameter, at the item's column.
+  lang::Deck bad = lang::parseDeck("stab { active=(vtas[1:400], frq[1:20], growth) }\n", "deck.ax");
+  try {
+    commands::defineParameterList(*bad.statements[0]->command->options[0].value, t);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean freq"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().column, 29);
+  }
+  lang::Deck fixed = lang::parseDeck("stab { active=(vtas=3, freq) }\n", "deck.ax");
+  EXPECT_THROW(commands::defineParameterList(*fixed.statements[0]->command->options[0].value, t), Error);
 }

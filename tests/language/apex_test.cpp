@@ -135,6 +135,25 @@ TEST_F(Apex, OutputRedirectsStandardOutput) {
   EXPECT_NE(log.find("Apex command \"output\" finished"), std::string::npos) << log;
 }
 
+// Issue 17.11: after output{out=}, cout statements and `!` lines go to the file too, in
+// the order written; a second out= moves them again.
+TEST_F(Apex, OutputRedirectsCoutAndShellLines) {
+  Result r = run("", "cout << \"first\" << endl;\noutput { out=log.txt }\ncout << \"to log\" << endl;\n"
+                     "! echo shell to log\ncout << \"after shell\" << endl;\noutput { out=log2.txt }\n"
+                     "! echo shell to log2\n");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("first"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("to log"), std::string::npos) << r.out;
+  std::string log = read(dir / "log.txt");
+  const size_t a = log.find("to log\n"), b = log.find("shell to log\n"), c = log.find("after shell\n");
+  EXPECT_NE(a, std::string::npos) << log;
+  EXPECT_NE(b, std::string::npos) << log;
+  EXPECT_NE(c, std::string::npos) << log;
+  EXPECT_TRUE(a < b && b < c) << log;
+  EXPECT_NE(read(dir / "log2.txt").find("shell to log2\n"), std::string::npos);
+  EXPECT_EQ(r.out.find("shell to log"), std::string::npos) << r.out;
+}
+
 TEST_F(Apex, HelpAndMissingDeck) {
   Result h = run("-h");
   EXPECT_EQ(h.status, 0);

@@ -364,16 +364,22 @@ TEST(Table, ExamplesOf56And58) {
   EXPECT_LT(rel(m, c.v.at("mach")), 1e-9);  // 1 nmi = 6076.11549 ft (2.1) vs 1852 m
   EXPECT_LT(rel(t.value("pratio"), std::pow(1.0 + 0.2 * m * m, 3.5)), 1e-14);
   EXPECT_EQ(t.get("pratio").description, "Press Ratio");
-  // 5.8: a new reduced frequency, values in external units converted by hand.
-  t.define("rfi(My Reduced Freq)=\"(freq/HZPRS)*2/(vtas/KPIPS)\"");
+  // 5.8: a new reduced frequency. Equations see internal values (5.2), so
+  // freq is omega in rad/s and vtas in in/s without conversions by hand.
+  t.define("rfi(My Reduced Freq)=\"freq*2/vtas\"");
   t.evaluate({"rfi"});
   EXPECT_LT(rel(t.value("rfi"), 2.0 * (2 * kPi * 3.0) / (500.0 / kKpipsRef)), 1e-12);
   EXPECT_EQ(t.get("rfi").description, "My Reduced Freq");
-  // 5.8: dpress = rho*pow(vtas,2)/2 in external units (slug/ft^3 * knots^2 / 2), result in psf.
+  // 5.8: dpress = rho*pow(vtas,2)/2 is the built-in 5.2 once values are internal:
+  // lbf-s^2/in^4 * (in/s)^2 / 2 = psi, presented in psf.
+  const double qBuiltin = t.value("dpress").real();
   t.define("dpress = rho*pow(vtas,2)/2");
   t.evaluate({"dpress"});
-  const double rhoExt = c.v.at("rho").real() * 20736.0;
-  EXPECT_LT(rel(t.externalValue("dpress"), rhoExt * 500.0 * 500.0 / 2.0), 1e-12);
+  const double rhoInt = c.v.at("rho").real();
+  const double vInt = 500.0 / kKpipsRef;
+  EXPECT_LT(rel(t.value("dpress"), rhoInt * vInt * vInt / 2.0), 1e-12);
+  EXPECT_LT(rel(t.value("dpress"), qBuiltin), 1e-12);
+  EXPECT_LT(rel(t.externalValue("dpress"), 144.0 * rhoInt * vInt * vInt / 2.0), 1e-12);
   // Multiple values, with and without a unit change.
   t.define("dpress<6894.75 ( N/m^2 )/psi>=(2,3,4.1)");
   EXPECT_EQ(t.get("dpress").state, ParamState::MultiFixed);
@@ -404,19 +410,19 @@ TEST(Table, UserEquationReplacesBuiltinsPersistently) {
   t.setFixed("alt", 10000.0);
   t.setActive({"vtas", "freq", "growth"});
   t.setValue("vtas", 300.0);
-  t.define("mach = \"vtas/1000\"");  // knots / 1000, whatever the atmosphere says
+  t.define("mach = \"vtas*KPIPS/1000\"");  // knots / 1000 (vtas is in/s inside), whatever the atmosphere says
   t.evaluate({"mach"});
-  EXPECT_DOUBLE_EQ(t.value("mach").real(), 0.3);
+  EXPECT_NEAR(t.value("mach").real(), 0.3, 1e-15);
   EXPECT_EQ(t.get("mach").source, "user");
   t.setActive({"vtas", "freq", "sigma"});
   t.setValue("vtas", 400.0);
   t.evaluate({"mach", "growth"});
-  EXPECT_DOUBLE_EQ(t.value("mach").real(), 0.4);
+  EXPECT_NEAR(t.value("mach").real(), 0.4, 1e-15);
   // Fixing a value and deriving again brings the user equation back.
   t.setFixed("mach", 0.9);
   t.setDerived("mach");
   t.evaluate({"mach"});
-  EXPECT_DOUBLE_EQ(t.value("mach").real(), 0.4);
+  EXPECT_NEAR(t.value("mach").real(), 0.4, 1e-15);
   t.removeEquation("mach");
   t.evaluate({"mach"});
   EXPECT_EQ(t.get("mach").source, "5.7: mach = vtas/vsound");
@@ -437,12 +443,12 @@ TEST(Table, DerivativeReferencesAndValueSources) {
   EXPECT_THROW(t.evaluate({"el"}), flaps::Error);  // no source connected
   t.setValueSource(&src);
   t.evaluate({"dg", "el", "gc33"});
-  // d(q_ext)/d(V_ext) = (144 rho V) / KPIPS in psf per knot.
+  // Internal units on both sides: d(q)/d(V) = rho V in psi per in/s.
   const double rho = t.value("rho").real(), v = t.value("vtas").real();
-  EXPECT_LT(rel(t.value("dg"), 144.0 * rho * v / kKpipsRef), 1e-12);
-  EXPECT_DOUBLE_EQ(t.value("el").real(), 65.0 * 300.0);
-  // el (factor 1) = 65 vtas_ext = 65 KPIPS vtas_int.
-  EXPECT_LT(rel(t.get("el").gradient.at(0), 65.0 * kKpipsRef), 1e-14);
+  EXPECT_LT(rel(t.value("dg"), rho * v), 1e-12);
+  // el = 65 vtas with vtas internal (in/s), so its gradient in vtas is 65.
+  EXPECT_LT(rel(t.value("el"), 65.0 * v), 1e-14);
+  EXPECT_LT(rel(t.get("el").gradient.at(0), 65.0), 1e-14);
   EXPECT_EQ(t.value("gc33"), cplx(0.0, 33.0));
   // d(p)/d(q) for a q that is not active goes to the source, which does not know it.
   t.define("dx = d(growth)/d(alt)");
@@ -610,4 +616,154 @@ TEST(Table, LastResortEquationNeverPreemptsAnExactOne) {
       EXPECT_EQ(ch.equation, "5.17: vcas from dpress (incompressible impact pressure)");
     }
   }
+}
+
+// Issue 17.1: equations see internal values. freq77<HZPRS> given in Hz is omega in
+// rad/s inside, so freq77*freq77 is omega^2 (6.3.1), and the result of an equation
+// is the internal value of the parameter it defines.
+TEST(Table, EquationsSeeInternalValues) {
+  ParameterTable t;
+  t.define("freq77(G.C. 77 Freq)<HZPRS> = 3");
+  t.define("k77 = \"freq77*freq77\"");
+  t.define("ph(Phase)<DPR> = 30");
+  t.define("sn = \"sin(ph)\"");
+  t.define("fhz(Freq again)<HZPRS> = \"freq77\"");
+  t.evaluate();
+  const double w = 2 * kPi * 3.0;
+  EXPECT_LT(rel(t.value("k77"), w * w), 1e-14);
+  EXPECT_LT(rel(t.value("sn"), 0.5), 1e-14);  // sin(30 deg), ph inside in radians
+  EXPECT_LT(rel(t.value("fhz"), w), 1e-14);
+  EXPECT_LT(rel(t.externalValue("fhz"), 3.0), 1e-14);
+}
+
+// Issue 17.2: a conversion is a factor with optional units; units alone only restate.
+TEST(Table, ConversionWithoutAFactorIsAnError) {
+  ParameterTable t;
+  auto message = [&](const std::string& def) {
+    try {
+      t.define(def, flaps::SourceLoc{"deck.ax", 3, 10, "", ""});
+    } catch (const flaps::Error& e) {
+      EXPECT_EQ(e.where().line, 3) << def;
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "no error for " << def;
+    return std::string();
+  };
+  std::string m = message("alt<m>=(0,3048,6096)");
+  EXPECT_NE(m.find("<0.3048 m/ft>"), std::string::npos) << m;
+  EXPECT_NE(m.find("ft internally"), std::string::npos) << m;
+  EXPECT_EQ(t.get("alt").state, ParamState::Derived);  // nothing changed
+  EXPECT_EQ(t.get("alt").conversion->external, "ft");
+  m = message("alt<km>=3");
+  EXPECT_NE(m.find("no factor"), std::string::npos) << m;
+  m = message("q<HZPSR> = 2");
+  EXPECT_NE(m.find("did you mean HZPRS"), std::string::npos) << m;
+  EXPECT_FALSE(t.contains("q"));
+  m = message("q<PSFPPSI> = 2");
+  EXPECT_NE(m.find("HZPRS RSRPM KPIPS DPR RPD G PI"), std::string::npos) << m;
+  // Column of the '<': the location is that of the option's first character.
+  try {
+    t.define("alt<m>=3", flaps::SourceLoc{"deck.ax", 3, 10, "", ""});
+  } catch (const flaps::Error& e) {
+    EXPECT_EQ(e.where().column, 13);
+  }
+  // Restating the units a parameter has is the standard presentation (5.5).
+  EXPECT_NO_THROW(t.define("alt(Altitude)[-10000:250000]<ft> = 100"));
+  EXPECT_NO_THROW(t.define("alt<FT>"));
+  EXPECT_NO_THROW(t.define("spin<rad/sec> = 2"));
+  EXPECT_DOUBLE_EQ(t.value("alt").real(), 100.0);
+  // A factor with units: the value converts.
+  t.define("alt<0.3048 m/ft> = 3048");
+  EXPECT_LT(rel(t.value("alt"), 10000.0), 1e-14);
+  t.define("fp(Pitch Freq)<1 Hz> = 10");
+  EXPECT_DOUBLE_EQ(t.value("fp").real(), 10.0);
+  EXPECT_EQ(t.get("fp").conversion->internal, "Hz");
+  // Every line of the presentation still parses back.
+  ParameterTable u;
+  for (std::size_t b = 0, e; (e = t.presentation().find('\n', b)) != std::string::npos; b = e + 1)
+    EXPECT_NO_THROW(u.define(t.presentation().substr(b, e - b))) << t.presentation().substr(b, e - b);
+}
+
+// Issue 17.4: a complex value for a real parameter is an error, not its real part.
+TEST(Table, ComplexValueForARealParameter) {
+  ParameterTable t;
+  EXPECT_THROW(t.define("vtas = (100+i5)"), flaps::Error);
+  EXPECT_THROW(t.define("alt = (0, (1+2i))"), flaps::Error);
+  EXPECT_THROW(t.setFixed("mach", cplx(0.5, 0.1)), flaps::Error);
+  EXPECT_THROW(t.setValues("alt", {cplx(0.0), cplx(1.0, 1.0)}), flaps::Error);
+  EXPECT_EQ(t.value("vtas"), cplx(0.0));
+  t.setActive({"vtas", "freq", "growth"});
+  EXPECT_THROW(t.setValue("vtas", cplx(300.0, 1.0)), flaps::Error);
+  // s and p are complex (table 5.1); a user parameter may be (5.4.1).
+  EXPECT_NO_THROW(t.define("s = (3.14 + i6.28)"));
+  EXPECT_NO_THROW(t.define("gain = (1+2i)"));
+  EXPECT_EQ(t.value("gain"), cplx(1.0, 2.0));
+}
+
+// Issue 17.5: the limits are the acceptable values (5.1).
+TEST(Table, LimitsAreEnforced) {
+  ParameterTable t;
+  // 5.8 calls this a valid definition; using the value is the error.
+  t.define("Ail(Aileron Freq) [0:10]<HZPRS> = 12345");
+  try {
+    t.evaluate();
+    ADD_FAILURE();
+  } catch (const flaps::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Ail = 12345 is outside its limits [0:10]"), std::string::npos) << e.what();
+  }
+  t.define("Ail = 5");
+  EXPECT_NO_THROW(t.evaluate());
+  t.define("dpress = (2, 3, 20000)");  // psf, [0:13000]
+  EXPECT_THROW(t.evaluate(), flaps::Error);
+  t.define("dpress = (2, 3, 4)");
+  EXPECT_NO_THROW(t.evaluate());
+  t.setFixed("alt", 300000.0);
+  EXPECT_THROW(t.evaluate(), flaps::Error);
+  EXPECT_THROW(t.checkValue("alt", 300000.0), flaps::Error);
+  EXPECT_NO_THROW(t.checkValue("alt", 30000.0));
+  // A value then narrower limits: evaluate() holds the value to them.
+  t.define("alt = 0");
+  t.define("mach = 0.9");
+  t.define("vtas = 300");
+  EXPECT_NO_THROW(t.evaluate());
+  t.define("mach[0:0.8]");
+  EXPECT_THROW(t.evaluate(), flaps::Error);
+  t.define("mach = 0.7");
+  EXPECT_NO_THROW(t.evaluate());
+  // Defaults are not values given: freq = 0 below its minimum of 0.01 is fine.
+  EXPECT_NO_THROW(ParameterTable().evaluate());
+}
+
+// Issue 17.3: literals beyond the range of a double are errors at their column.
+TEST(Table, OutOfRangeLiteralsAreErrors) {
+  ParameterTable t;
+  std::complex<double> z;
+  EXPECT_FALSE(parseScalar("1e400", z));
+  EXPECT_FALSE(parseScalar("(1+i1e400)", z));
+  try {
+    t.define("x = 1e400", flaps::SourceLoc{"deck.ax", 4, 7, "", ""});
+    ADD_FAILURE();
+  } catch (const flaps::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().column, 11);
+  }
+  EXPECT_THROW(Equation::parse("2*1e400"), flaps::Error);
+  EXPECT_THROW(Equation::parse("(1e999+i2)*x"), flaps::Error);
+  EXPECT_THROW(t.define("x[0:1e309]"), flaps::Error);
+  EXPECT_NO_THROW(Equation::parse("1.7e308*x"));
+}
+
+// mid{p=v} derivation: only what the names need is computed.
+TEST(Table, EvaluateForComputesOnlyWhatIsNeeded) {
+  ParameterTable t;
+  t.setFixed("alt", 35000.0);
+  t.setFixed("vtas", 500.0);
+  t.define("ot = \"gc[3]\"");  // would fail outside a solver
+  std::set<std::string> read;
+  ASSERT_NO_THROW(read = t.evaluateFor({"mach", "dpress"}));
+  EXPECT_TRUE(read.count("alt") && read.count("vtas") && read.count("vsound") && read.count("rho"));
+  EXPECT_FALSE(read.count("ot"));
+  EXPECT_TRUE(t.get("mach").determined);
+  EXPECT_FALSE(t.get("ot").determined);
+  EXPECT_THROW(t.evaluate(), flaps::Error);
 }

@@ -14,6 +14,7 @@
 #include "flaps/commands/context.h"
 #include "flaps/language/ast.h"
 #include "flaps/parameterizations/parameterized.h"
+#include "flaps/parameters/table.h"
 
 namespace flaps::commands {
 
@@ -27,11 +28,19 @@ struct ValueItem {
 // an error at its location.
 std::vector<ValueItem> valueItems(const std::vector<lang::Option>& options);
 
-// The numbers of the items (real or complex literals, 2.4) checked against what `m` accepts
-// (ParameterizedMatrix::valueNames). `id` names the matrix in messages.
-parameterizations::ParameterValues parameterValues(const parameterizations::ParameterizedMatrix& m,
-                                                   const std::string& id,
-                                                   const std::vector<ValueItem>& items);
+// The values at which `m` is evaluated for `items` (real or complex literals, 2.4, external
+// units): the items themselves, and every other parameter `m` reads (ParameterizedMatrix::
+// valueNames) derived from them by the equations of 5.5 where the job's parameter states
+// allow (P{alt=35000, vtas=500} gives mach, rho, dpress ..., as stab would), otherwise at
+// the table's current value. `table` is the scratch copy that derivation ran in. An item `m`
+// neither depends on nor derives anything from, a value outside the parameter's limits or
+// complex for a real parameter is an error at the item. `id` names the matrix in messages.
+struct BraceValues {
+  parameterizations::ParameterValues values;
+  parameters::ParameterTable table;
+};
+BraceValues parameterValues(const parameterizations::ParameterizedMatrix& m, const std::string& id,
+                            const std::vector<ValueItem>& items, const parameters::ParameterTable& table);
 
 // The object of `entry` as a plain matrix: a parameterized one evaluated at `items` (its other
 // parameters at the table's current values), a database matrix as it is. `items` given to a

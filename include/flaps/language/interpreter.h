@@ -67,9 +67,13 @@ class Interpreter {
     std::function<void(const CommandCall&)> runCommand;
     // Known command names (for checks before running and for suggestions).
     std::function<std::vector<std::string>()> commandNames;
-    // Runs a `!` shell line; returns its exit status.
+    // Runs a `!` shell line; returns its exit status. Its standard output
+    // belongs where cout statements go (currentOut), which the host arranges.
     std::function<int(const std::string&)> shell;
     std::ostream* out = nullptr;  // cout
+    // Where cout statements and function output go now, when a command can
+    // move it during the run (output{out=}, 10.3); `out` when not set.
+    std::function<std::ostream*()> currentOut;
     std::ostream* err = nullptr;  // failures of commands used as expressions
     std::any host;
     // Statements executed before the run is stopped as a runaway loop.
@@ -94,6 +98,7 @@ class Interpreter {
     TypeName type;
     RtValue value;
   };
+  std::ostream* outStream() const;
   Hooks hooks_;
   std::vector<std::map<std::string, Var>> scopes_;
   int depth_ = 0;

@@ -8,7 +8,9 @@
 //   <factor external/internal>    e.g. <144 psf/psi>, <0.159154943 Hz/(rad/sec)>
 //   <CONSTANT>                    a constant of 2.5 with its default units, <HZPRS>
 //   <CONSTANT external/internal>  a constant with other unit strings
-//   <units>                       factor 1, the same units outside and in, <ft>, <rad/sec>
+//   <units>                       no factor: only to restate the units a parameter
+//                                 has outside and in (alt<ft>, spin<rad/sec> of 5.5);
+//                                 anything else is an error of ParameterTable::define
 //   <factor,external,internal>    comma form, <0.0254,in,m>
 // Unit strings holding a slash are wrapped in parentheses; the single slash
 // outside parentheses separates external from internal. The factor multiplies
@@ -53,6 +55,7 @@ struct ParameterDefinition {
   std::vector<std::complex<double>> values;  // external units, for Value and Values
   Equation equation;                          // for Equation
   SourceLoc where;
+  SourceLoc conversionWhere;  // the '<' of the conversion, for errors found when it is applied
 };
 
 // Parses one definition. `text` is the option as written (key, '=' and value);

@@ -19,8 +19,10 @@
 // The ax:: prefix may be left off (gap(fp,gc33), manual 6.3.3) when no parameter
 // of that name is being called (a parameter is never called with parentheses).
 //
-// Parameter values in an equation are in external units and so is the result
-// (5.4.3); the caller converts. Values are Ad numbers, so every equation is
+// Parameter values in an equation are in internal units and so is the result
+// (5.2: "all computations are done in internal units"; the examples of 5.8
+// dpress = rho*pow(vtas,2)/2 and 6.3.1 freq77*freq77*AEMHH[7,7] hold only so).
+// Values written as numbers (p = 3, mid{p=3}) are external and converted first. Values are Ad numbers, so every equation is
 // differentiated exactly with respect to the actives as it is evaluated.
 #pragma once
 
@@ -44,7 +46,7 @@ const char* gcName(GcKind k);
 class EquationContext {
  public:
   virtual ~EquationContext() = default;
-  // Parameter value in external units, with gradient w.r.t. the actives.
+  // Parameter value in internal units, with gradient w.r.t. the actives.
   virtual Ad parameter(const std::string& name) = 0;
   // d(p)/d(q) (5.4.3).
   virtual Ad derivative(const std::string& p, const std::string& q);

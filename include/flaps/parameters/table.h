@@ -2,7 +2,8 @@
 // parameter with its description, limits, conversion, state, equation and value.
 //
 // Units (5.2): value_external = factor * value_internal. The table stores
-// internal values; definitions, presentation and equations use external ones.
+// internal values; definitions, limits and presentation use external ones,
+// equations internal ones (all computations are in internal units).
 //
 // States (5.3): active (independent variables of the analysis), fixed (one
 // value), multiple-valued fixed (a list, one of which is current) and derived.
@@ -25,6 +26,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,6 +53,7 @@ struct Parameter {
   Gradient gradient;         // d value / d active_j (internal units)
   Equation equation;         // user equation; empty: the built-ins apply
   bool standard = false;
+  bool given = false;       // the value was given (not a default): evaluate() holds it to the limits
   bool determined = false;  // value is up to date after the last evaluate()
   std::string source;       // what gave the value: "active", "fixed", "user", or the built-in used
 
@@ -59,6 +62,11 @@ struct Parameter {
   std::string presentation() const;  // one line of the standard presentation format
   // True when the real part of the external value lies within [min, max] (unset limits are open).
   bool withinLimits() const;
+  bool withinLimits(double external) const;
+  // Table 5.1: the standard parameters are real quantities, but for the
+  // characteristic exponent s and p = s/vtas. A complex value for a real
+  // parameter is an error, never silently cut to its real part.
+  bool real() const { return standard && name != "s" && name != "p"; }
 };
 
 // A built-in equation of manual 5.5.1 (or appendix M): target = f(inputs), internal units.
@@ -117,7 +125,10 @@ class ParameterTable {
 
   // Applies a definition (5.1): creates the parameter or changes the parts given.
   // A value makes it fixed, several values multiple-valued fixed, an equation
-  // derived with that equation (replacing the built-ins persistently).
+  // derived with that equation (replacing the built-ins persistently). Complex
+  // values for a real parameter and conversions without a factor (5.2) are
+  // errors at the definition; nothing is changed then. Limits are checked when
+  // the value is used (evaluate), so they may come before or after it.
   const Parameter& define(const ParameterDefinition& d);
   const Parameter& define(std::string_view text, const SourceLoc& where = {});
 
@@ -137,10 +148,19 @@ class ParameterTable {
 
   // The dependency solve (no exceptions; see SolveReport). evaluate() solves
   // and then computes; it throws when a parameter in `required` (default: every
-  // derived parameter) cannot be derived or an equation fails.
+  // derived parameter) cannot be derived or an equation fails, and when a value
+  // given to a fixed parameter lies outside its limits (5.1: limits are the
+  // acceptable values, and may be given after the value).
   SolveReport solve() const;
   void evaluate(const std::vector<std::string>& required);
   void evaluate();
+  // Computes only what `names` need (those that can be derived; the others are
+  // left undetermined) and returns every parameter that computation read,
+  // `names` included.
+  std::set<std::string> evaluateFor(const std::vector<std::string>& names);
+  // Throws (without a location) when `externalValue` is not acceptable for
+  // parameter `name`: complex for a real parameter, or outside its limits.
+  void checkValue(const std::string& name, cplx externalValue) const;
 
   // Results of the last evaluate(): internal value and gradient.
   Ad ad(const std::string& name) const;
@@ -158,6 +178,7 @@ class ParameterTable {
  private:
   Parameter& mutableGet(const std::string& name);
   const SolveReport& cachedSolve();  // solve() again only after a change of state or equation
+  void compute(const SolveReport& rep, const std::set<std::string>* only);  // null: everything
   std::map<std::string, Parameter> params_;
   std::optional<SolveReport> solved_;
   std::vector<std::string> actives_;

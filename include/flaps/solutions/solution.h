@@ -64,9 +64,10 @@ class Solution : public db::Object {
   EquationSettings settings;
 
   int column(const std::string& name) const;  // -1 when absent
-  // Target points whose targetParam is `tparam`, in curve order.
+  // Target points whose targetParam is `tparam`: by mode (then cut), then along the curve.
   std::vector<const SolutionPoint*> targets(const std::string& tparam) const;
-  // The `param` values (external) of those targets, ascending (decisions.md targetValues).
+  // The `param` values (external) of those targets in that order, the same for every
+  // param, so two calls pair up point by point (decisions.md targetValues).
   std::vector<double> targetValues(const std::string& tparam, const std::string& param) const;
   // The targets as a matrix, one row per target point (all tparams), one column per parameter.
   Eigen::MatrixXd targetMatrix() const;

@@ -2,6 +2,8 @@
 #include "flaps/commands/matrix_value.h"
 
 #include <algorithm>
+#include <cmath>
+#include <set>
 
 #include "flaps/core/error.h"
 #include "flaps/language/options.h"
@@ -21,26 +23,63 @@ std::vector<ValueItem> valueItems(const std::vector<lang::Option>& options) {
   return out;
 }
 
-parameterizations::ParameterValues parameterValues(const ParameterizedMatrix& m, const std::string& id,
-                                                   const std::vector<ValueItem>& items) {
-  parameterizations::ParameterValues values;
+namespace {
+
+[[noreturn]] void notAFunctionOf(const std::string& id, const ValueItem& it, const std::vector<std::string>& accepted) {
+  std::string list;
+  for (const auto& n : accepted) list += (list.empty() ? "" : ", ") + n;
+  std::string near = nearestName(it.name, accepted);
+  throw Error("\"" + id + "\" is not a function of '" + it.name + "'" +
+                  (near.empty() ? "" : "; did you mean '" + near + "'?") +
+                  (list.empty() ? " (it depends on no parameter)" : " (it depends on " + list + ")"),
+              it.loc);
+}
+
+}  // namespace
+
+BraceValues parameterValues(const ParameterizedMatrix& m, const std::string& id, const std::vector<ValueItem>& items,
+                            const parameters::ParameterTable& table) {
+  BraceValues out{{}, table};
+  out.table.setValueSource(nullptr);  // a scratch copy: no solver behind it
+  parameterizations::ParameterValues given;
   const auto accepted = m.valueNames();
+  auto isAccepted = [&](const std::string& n) { return std::find(accepted.begin(), accepted.end(), n) != accepted.end(); };
   for (const auto& it : items) {
-    if (std::find(accepted.begin(), accepted.end(), it.name) == accepted.end()) {
-      std::string list;
-      for (const auto& n : accepted) list += (list.empty() ? "" : ", ") + n;
-      std::string near = nearestName(it.name, accepted);
-      throw Error("\"" + id + "\" is not a function of '" + it.name + "'" +
-                      (near.empty() ? "" : "; did you mean '" + near + "'?") +
-                      (list.empty() ? " (it depends on no parameter)" : " (it depends on " + list + ")"),
-                  it.loc);
-    }
+    if (!isAccepted(it.name) && !table.contains(it.name)) notAFunctionOf(id, it, accepted);
     auto v = lang::parseNumber(it.text);
+    if (v && !(std::isfinite(v->real()) && std::isfinite(v->imag())))
+      throw Error("the value of " + it.name + " \"" + it.text + "\" is out of range (magnitudes up to 1.8e308)",
+                  it.loc);
     if (!v) throw Error("the value of " + it.name + " must be a number, not \"" + it.text + "\"", it.loc);
-    if (values.count(it.name)) throw Error(it.name + " is given twice", it.loc);
-    values[it.name] = *v;
+    if (given.count(it.name)) throw Error(it.name + " is given twice", it.loc);
+    if (table.contains(it.name)) {
+      try {
+        table.checkValue(it.name, *v);
+        out.table.setFixed(it.name, *v);
+      } catch (Error& e) {
+        throw Error(e.what(), it.loc);
+      }
+    }
+    given[it.name] = *v;
   }
-  return values;
+  // 5.5: the values given take part in the derivation of the standard
+  // parameters as in stab (alt and vtas give mach, rho, dpress ...); what
+  // cannot be derived keeps the table's current value.
+  std::set<std::string> read;
+  if (!items.empty()) {
+    try {
+      read = out.table.evaluateFor(accepted);
+    } catch (Error& e) {
+      throw Error("evaluating \"" + id + "\": " + e.what(), items.front().loc);
+    }
+  }
+  for (const auto& it : items)
+    if (!isAccepted(it.name) && !read.count(it.name)) notAFunctionOf(id, it, accepted);
+  for (const auto& n : accepted) {
+    if (auto g = given.find(n); g != given.end()) out.values[n] = g->second;
+    else if (const auto* p = out.table.find(n)) out.values[n] = p->external();
+  }
+  return out;
 }
 
 void splitEvaluation(const std::string& text, const SourceLoc& loc, std::string& id, std::vector<ValueItem>& items,
@@ -117,10 +156,10 @@ db::ObjectPtr evaluatedMatrix(const db::Entry& entry, const std::vector<ValueIte
     return entry.object;
   }
   if (!ctx.parameters) throw Error("there is no parameter table to evaluate \"" + entry.id.str() + "\"", where);
-  auto values = parameterValues(*pm, entry.id.str(), items);
+  auto at = parameterValues(*pm, entry.id.str(), items, *ctx.parameters);
   Eigen::MatrixXcd v;
   try {
-    v = pm->evaluateAt(values, *ctx.parameters);
+    v = pm->evaluateAt(at.values, at.table);
   } catch (Error& e) {
     if (!e.where().known()) e.at(where);
     throw;

@@ -290,6 +290,7 @@ class Parser {
       if (c == 'd' || c == 'D') c = 'e';
     if (s == ".") eq_.fail(start, "expected a number");
     double v = std::strtod(s.c_str(), nullptr);
+    if (!std::isfinite(v)) eq_.fail(start, "number " + s + " is out of range (magnitudes up to 1.8e308)");
     auto n = makeNode(Node::Kind::Number, start);
     n->value.v = v;
     // 3i, 6.28j: an imaginary literal.
