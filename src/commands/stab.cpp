@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "flaps/commands/parameter_options.h"
 #include "flaps/core/error.h"
 #include "flaps/language/interpreter.h"
 #include "flaps/parameters/definition.h"
@@ -88,7 +89,7 @@ void readNorm(lang::OptionReader& opts, StabOptions& so) {
     lang::fail(*so.norm, "norm needs gc=i and val=value or parameter, e.g. norm{gc=33, val=gc33}");
 }
 
-StabOptions readStabOptions(lang::OptionReader& opts) {
+StabOptions readStabOptions(lang::OptionReader& opts, ParameterTable& table) {
   StabOptions so;
   so.energy = opts.getFlag("energy");
   so.goals = readGoals(opts);
@@ -96,7 +97,9 @@ StabOptions readStabOptions(lang::OptionReader& opts) {
   readNorm(opts, so);
   so.region = study::subDefinitions(opts, "startregion");
   so.id = opts.getString("id", "");
-  so.actives = opts.getStringList("active");
+  // Limits may stand inside the list (7.6: active=(gc33[0.02:2], freq, vtas)).
+  if (const auto* o = opts.find("active"); o && o->value) so.actives = defineParameterList(*o->value, table);
+  else if (o) lang::fail(*o, "active needs a list of parameters, e.g. active=(vtas[0:500], freq[1:20], growth)");
   so.optimize = opts.getString("optimize", "");
   // aeromod (3.5.1, 3.5.2): corrections of k-only aerodynamics for growing or decaying motion.
   if (const auto* o = opts.find("aeromod")) {
@@ -556,7 +559,7 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
   lang::OptionReader opts(call, options());
 
   // options -> parameter table -> model matrices
-  StabOptions so = readStabOptions(opts);
+  StabOptions so = readStabOptions(opts, jobTable);
   const study::OutputOptions oo = study::readOutputOptions(opts);
   const std::string sourceId = opts.getString("source", "");
   const auto source = study::readSource(opts, ctx.database);
@@ -650,8 +653,9 @@ bool agree(double a, double b, int64_t nsig) {
 
 void registerStabFunctions() {
   auto& reg = lang::FunctionRegistry::instance();
-  // targetValues(id, tparam, param): the param values (external units, ascending)
-  // of the targets of tparam in solution id (decisions.md).
+  // targetValues(id, tparam, param): the param values (external units) of the
+  // targets of tparam in solution id, by mode then along the curve, the same
+  // order for every param (decisions.md).
   reg.add("targetValues", [](const lang::FunctionCall& c) -> lang::RtValue {
     c.arity(3);
     const auto& sol = solutionFor(c);
@@ -673,6 +677,7 @@ void registerStabFunctions() {
     } catch (Error& e) {
       throw Error(c.name + ": " + e.what(), c.loc);
     }
+    std::sort(got.begin(), got.end());  // checkTarget compares sorted values (decisions.md)
     std::vector<double> want = c.realVector(3);
     std::sort(want.begin(), want.end());
     const int64_t nsig = c.integer(4);
