@@ -15,6 +15,18 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
 option(FLAPS_BUILD_TESTS "Build the unit tests" ON)
 option(FLAPS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 
+# Fuzzing (tools/fuzz.sh, fuzz/): every library is built with coverage instrumentation and
+# AddressSanitizer + UndefinedBehaviorSanitizer, not only the fuzz sources, so the readers the
+# fuzzers drive are both explored and checked. Needs clang; use its own build directory.
+if(FLAPS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FLAPS_BUILD_FUZZERS needs clang: CC=clang CXX=clang++ cmake -B build-fuzz ...")
+  endif()
+  set(FLAPS_SANITIZERS "-fsanitize=address,undefined" "-fno-sanitize-recover=undefined" "-fno-omit-frame-pointer")
+  add_compile_options(-fsanitize=fuzzer-no-link ${FLAPS_SANITIZERS})
+  add_link_options(${FLAPS_SANITIZERS})
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(LAPACK REQUIRED)
@@ -76,6 +88,7 @@ file(GLOB driver_srcs CONFIGURE_DEPENDS src/driver/*.cpp)
 add_executable(apex ${driver_srcs})
 target_include_directories(apex PRIVATE include src)
 target_link_libraries(apex PRIVATE flaps_commands ${READLINE_LIB})
+target_compile_definitions(apex PRIVATE FLAPS_VERSION="${PROJECT_VERSION}")
 flaps_warnings(apex)
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages Flaps needs (when missing), configures and builds.
 # Usage: tools/setup.sh [build-dir]   (default: build)
+# FLAPS_BUILD_TARGETS="apex ..." builds only those targets (default: everything).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
@@ -20,4 +21,6 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build" -j"$(nproc)"
+targets=()
+for t in ${FLAPS_BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build "$build" -j"$(nproc)" "${targets[@]}"

@@ -2,6 +2,8 @@
 // save and export.
 #include "commands/print.h"
 
+#include <cctype>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -135,9 +137,17 @@ db::ObjectPtr fromNamedMatrix(const formats::NamedMatrix& m) {
 }
 
 std::string fileNameForId(const db::MatrixId& id, const std::string& extension) {
-  std::string s = id.str();
-  for (char& c : s)
-    if (c == '/' || c == ' ' || c == '\t' || c == '\'' || c == '"') c = '_';
+  // Letters, digits, '.', '+' and '-' as they are; every other run of characters (",", "=",
+  // "/", blanks, quotes, braces) one '_', so the name needs no quoting in a shell:
+  // "target,id=pk" -> target_id_pk, "gaf,rfi=0.02" -> gaf_rfi_0.02.
+  std::string s;
+  for (char c : id.str()) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
+    if (keep) s += c;
+    else if (!s.empty() && s.back() != '_') s += '_';
+  }
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  if (s.empty() || s[0] == '.' || s[0] == '-') s.insert(0, "m");
   return s + extension;
 }
 

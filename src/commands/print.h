@@ -48,7 +48,8 @@ bool toNamedMatrix(const db::Entry& e, formats::NamedMatrix& out);
 constexpr int64_t kDenseLimit = int64_t(1) << 20;
 db::ObjectPtr fromNamedMatrix(const formats::NamedMatrix& m);
 
-// A file name made from a matrix id for print's automatic .mm output.
+// A file name made from a matrix id for print's automatic .mm output (and vis's .png): a
+// spelling safe in shells, "target,id=pk" -> "target_id_pk" + extension.
 std::string fileNameForId(const db::MatrixId& id, const std::string& extension);
 
 // print{..., matview}: drawn by the visualization library, which installs the

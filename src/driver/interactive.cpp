@@ -3,13 +3,34 @@
 #include <readline/history.h>
 #include <readline/readline.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "driver/job.h"
+#include "driver/utilities.h"
 
 namespace flaps::driver {
+namespace {
+
+// `help` or `help NAME...` typed at the prompt prints reference pages (utilities.h).
+bool helpLine(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  if (words.empty() || words[0] != "help") return false;
+  for (size_t k = 1; k < words.size(); ++k)
+    for (char c : words[k])
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '/' && c != '-') return false;
+  add_history(line.c_str());
+  printHelpPage(std::vector<std::string>(words.begin() + 1, words.end()), std::cout, std::cerr);
+  return true;
+}
+
+}  // namespace
 
 int interactiveSession() {
   Job job(true);
@@ -22,7 +43,7 @@ int interactiveSession() {
   int lineNo = 0;       // lines typed so far, so messages can say which line
   int chunkStart = 1;
   int status = 0;
-  std::cout << "apex: type commands; 'end' or 'quit' leaves\n";
+  std::cout << "apex: type commands; 'help' or 'help COMMAND' shows the reference pages; 'end' or 'quit' leaves\n";
   while (true) {
     char* raw = readline(buffer.empty() ? "apex> " : "...> ");
     if (!raw) {  // end of input (ctrl-D)
@@ -32,6 +53,7 @@ int interactiveSession() {
     std::string line(raw);
     std::free(raw);
     ++lineNo;
+    if (buffer.empty() && helpLine(line)) continue;
     if (buffer.empty()) chunkStart = lineNo;
     buffer += line;
     buffer += '\n';

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "driver/job.h"
+#include "driver/utilities.h"
 #include "flaps/commands/command.h"
 #include "flaps/database/savefile.h"
 #include "flaps/formats/detect.h"
@@ -40,20 +41,24 @@ namespace fs = std::filesystem;
 namespace flaps::driver {
 
 void printHelp(std::ostream& out) {
-  out << "usage: apex [-h] [deck[.ax] | - | keyword args...]\n"
+  out << "usage: apex [-h] [-v version] [-rN] [deck[.ax] | - | keyword args...]\n"
          "  apex deck        run the control program in deck (or deck.ax)\n"
          "  apex < deck      run a deck from standard input (here-documents: apex <<'@' ... @)\n"
          "  apex             interactive prompt when standard input is a terminal;\n"
          "                   'end' or 'quit' leaves\n"
          "  -h               this summary\n"
+         "  -v, -r           which release this is (-v prod|beta|alpha, -rN: the release to run)\n"
          "keywords:\n"
+         "  help [NAME]                  the reference page of a command or format (alone: the list)\n"
          "  catalog FILE                 list the matrices on a savefile or any importable file\n"
          "  clean [-r]                   remove AxTmp<pid> directories of finished jobs (-r: also below)\n"
          "  demo                         print the demo directory ($AXROOT/demo) and its decks\n"
          "  diff A.mm B.mm [OUT.mm]      relative difference |a-b|/max(|a|,|b|) as a .mm file (default diff.mm)\n"
          "  dog [files]                  cat with environment variables replaced\n"
          "  dtree [-s] [path]            directory tree (-s: sizes and the largest directories)\n"
+         "  kill JOB...                  stop running jobs of yours (numbers from apex spy)\n"
          "  rename REGEX REPL [files]    rename files: basic regular expression, \\1..\\9 in REPL\n"
+         "  spy                          your running apex jobs: job number, elapsed time, directory\n"
          "  atmos, vis, matview, amvis   standard atmosphere, plots, matrix and mode viewers\n"
          "environment: AXROOT (installation, default the source tree), AXNSIG (significant\n"
          "figures for matrix-id comparisons, default 6), PAGEWIDTH, FLAPS_DEBUG=1.\n"
@@ -397,6 +402,9 @@ int runKeyword(int argc, char** argv) {
   if (k == "dog") return dog(argc, argv);
   if (k == "dtree") return dtree(argc, argv);
   if (k == "rename") return renameFiles(argc, argv);
+  if (k == "help") return printHelpPage(std::vector<std::string>(argv + 2, argv + argc), std::cout, std::cerr);
+  if (k == "spy") return argc == 2 ? spyMain(std::cout) : usage("usage: apex spy");
+  if (k == "kill") return killMain(argc, argv, std::cout, std::cerr);
   if (k == "atmos") {
 #ifdef FLAPS_HAVE_ATMOS
     return parameters::atmosMain(argc - 1, argv + 1);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "driver/job.h"
+#include "driver/utilities.h"
 
 using namespace flaps;
 
@@ -31,10 +32,24 @@ static int runFile(const std::string& arg) {
 
 int main(int argc, char** argv) {
   std::ios::sync_with_stdio(true);
-  if (argc >= 2 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0 ||
-                    std::strcmp(argv[1], "help") == 0)) {
+  if (argc >= 2 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0)) {
     driver::printHelp(std::cout);
     return 0;
+  }
+  // -v VERSION / -rN (10.6.1) select an installed release; alone they say which one this is.
+  while (argc >= 2 && (std::strcmp(argv[1], "-v") == 0 || std::strncmp(argv[1], "-r", 2) == 0 ||
+                       std::strcmp(argv[1], "--version") == 0)) {
+    const bool v = std::strcmp(argv[1], "-v") == 0;
+    std::string value = v ? (argc >= 3 ? argv[2] : "") : std::string(argv[1]).substr(2);
+    if (std::strcmp(argv[1], "--version") == 0 || value.empty()) {
+      std::cout << driver::releaseString() << "\n";
+      return 0;
+    }
+    if (driver::checkRelease(v ? "-v" : "-r", value, std::cerr) != 0) return 1;
+    const int shift = v ? 2 : 1;
+    argv[shift] = argv[0];
+    argv += shift;
+    argc -= shift;
   }
   if (argc >= 2) {
     int rc = driver::runKeyword(argc, argv);

@@ -252,3 +252,60 @@ void writeMatFile(const std::string& path, const std::vector<NamedMatrix>& matri
 }
 
 }  // namespace flaps::formats
+
+namespace flaps::formats {
+
+void writeMatStruct(const std::string& path, const std::string& structName, const std::vector<MatField>& fields) {
+  initMatio();
+  const std::string tmp = path + ".tmp~";
+  std::remove(tmp.c_str());
+  std::unique_ptr<mat_t, MatCloser> mat(Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5));
+  if (!mat) throw Error("cannot create MAT-file '" + path + "'", SourceLoc{path, 0, 0, {}, {}});
+  std::unique_ptr<matvar_t, VarFree> st;
+  auto failW = [&](const std::string& what) {
+    st.reset();
+    mat.reset();
+    std::remove(tmp.c_str());
+    throw Error(path + ": " + what, SourceLoc{path, 0, 0, {}, {}});
+  };
+  std::vector<std::string> names;
+  std::set<std::string> used;
+  for (const MatField& f : fields) {
+    names.push_back(matlabName(f.name));
+    if (!used.insert(names.back()).second) failW("two fields would both be named '" + names.back() + "'");
+  }
+  std::vector<const char*> cnames;
+  for (const std::string& n : names) cnames.push_back(n.c_str());
+  size_t one[2] = {1, 1};
+  st.reset(Mat_VarCreateStruct(matlabName(structName).c_str(), 2, one, cnames.data(), unsigned(cnames.size())));
+  if (!st) failW("cannot create the struct '" + structName + "'");
+  for (size_t k = 0; k < fields.size(); ++k) {
+    const MatField& f = fields[k];
+    matvar_t* v = nullptr;
+    if (f.text.empty()) {
+      size_t dims[2] = {f.numbers.size(), 1};
+      // matio copies the data (no MAT_F_DONT_COPY_DATA): the struct frees its fields.
+      v = Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(f.numbers.data()), 0);
+    } else {
+      size_t dims[2] = {f.text.size(), 1};
+      v = Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
+      for (size_t i = 0; v && i < f.text.size(); ++i) {
+        size_t cd[2] = {1, f.text[i].size()};
+        matvar_t* c = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, cd, const_cast<char*>(f.text[i].data()), 0);
+        if (!c) { Mat_VarFree(v); v = nullptr; break; }
+        Mat_VarSetCell(v, int(i), c);
+      }
+    }
+    if (!v) failW("cannot create field '" + names[k] + "'");
+    Mat_VarSetStructFieldByName(st.get(), names[k].c_str(), 0, v);
+  }
+  if (Mat_VarWrite(mat.get(), st.get(), MAT_COMPRESSION_ZLIB) != 0) failW("cannot write the struct '" + structName + "'");
+  st.reset();
+  mat.reset();
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw Error("cannot rename the temporary file to '" + path + "'", SourceLoc{path, 0, 0, {}, {}});
+  }
+}
+
+}  // namespace flaps::formats

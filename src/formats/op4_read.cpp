@@ -1,5 +1,6 @@
 // OUTPUT4 readers (text and binary); see op4.h for the layout.
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 
 #include "flaps/formats/op4.h"
@@ -50,10 +51,12 @@ NamedMatrix finish(const Header& h, std::vector<Entry>& es, bool sawSparse,
 }
 
 void checkHeader(Header& h, const std::string& what, const ReadLimits& limits) {
-  if (h.nrow < 0) { h.bigmat = true; h.nrow = -h.nrow; }
-  if (h.ncol < 0 || h.ncol > limits.maxDimension || h.nrow > limits.maxDimension)
+  // Range first: negating a row count of INT64_MIN (a 64-bit binary header) overflows.
+  if (h.ncol < 0 || h.ncol > limits.maxDimension || h.nrow > limits.maxDimension ||
+      h.nrow < -limits.maxDimension)
     throw Error(what + ": matrix dimensions " + std::to_string(h.nrow) + " x " +
                 std::to_string(h.ncol) + " are out of range");
+  if (h.nrow < 0) { h.bigmat = true; h.nrow = -h.nrow; }
   if (h.type < 1 || h.type > 4)
     throw Error(what + ": type " + std::to_string(h.type) + " is not 1-4");
   if (h.form == 7) h.form = kRectangular;  // row-vector form of some writers
@@ -107,6 +110,30 @@ bool parseTextHeader(std::string_view l, Header& h, size_t& width) {
   return true;
 }
 
+// NASTRAN-95's formatted OUTPUT4 (mis/outpt4.f of the public release): header `1X,4I13,5X,2A4`
+// with the form negated, column records `1X,3I13` (single) or `1X,3I16` (double) each followed
+// by its values (`1X,10E13.6` or `1X,8D16.9`). The header's blank-separated fields are four
+// integers and the name.
+bool parseHeader95(std::string_view l, Header& h) {
+  auto toks = detail::splitNumbers(l);
+  if (toks.size() < 5 || toks.size() > 6) return false;
+  int64_t v[4];
+  for (int k = 0; k < 4; ++k)
+    if (!detail::parseInt(toks[k], v[k])) return false;
+  const std::string_view rest = detail::trim(l.substr(size_t(toks[4].data() - l.data())));
+  if (rest.empty() || !std::isalpha(static_cast<unsigned char>(rest[0])) || rest.size() > 8) return false;
+  h.ncol = v[0]; h.nrow = v[1]; h.form = v[2] < 0 ? -v[2] : v[2]; h.type = v[3];
+  h.name.clear();
+  for (char c : rest) if (c != ' ') h.name += c;
+  return true;
+}
+
+bool isHeaderLine(std::string_view l) {
+  Header h;
+  size_t w;
+  return parseTextHeader(l, h, w) || parseHeader95(l, h);
+}
+
 class TextValues {
  public:
   TextValues(Lines& lines, size_t width) : lines_(lines), width_(width) {}
@@ -156,6 +183,72 @@ class TextValues {
   size_t width_;
 };
 
+// One NASTRAN-95 matrix after its header line. NW counts single-precision words, so a double
+// column announces twice the numbers it prints; IROW = 0 is a null column (outpt4 then prints
+// leftover values, skipped here); IROW < 0 is a string of a sparse column starting at row
+// -IROW with NW numbers as printed.
+NamedMatrix readMatrix95(Lines& lines, const Header& h, const ReadLimits& limits, const std::string& file) {
+  const int headerLine = lines.lineNo();
+  const bool cplx = h.type >= 3;
+  const int64_t per = cplx ? 2 : 1, wordsPerReal = h.type % 2 == 0 ? 2 : 1;
+  std::vector<int64_t> ints;
+  std::vector<double> vals;
+  std::vector<Entry> es;
+  bool sawSparse = false, ended = false;
+  while (!lines.atEnd()) {
+    std::string_view l = lines.get();
+    if (detail::trim(l).empty()) continue;
+    if (!lineInts(l, 3, ints)) {
+      if (!es.empty() && isHeaderLine(l)) { lines.unget(); ended = true; break; }
+      lines.fail("expected a NASTRAN-95 column record ICOL IROW NW (1X,3I13 or 1X,3I16)");
+    }
+    const int recordLine = lines.lineNo();
+    const int64_t icol = ints[0], irow = ints[1], nw = ints[2];
+    vals.clear();
+    // Values run to the next record: integer records never hold a decimal point.
+    while (!lines.atEnd() && lines.peek().find('.') != std::string_view::npos) {
+      l = lines.get();
+      for (auto t : detail::splitNumbers(l)) {
+        double v;
+        if (!detail::parseReal(t, v)) lines.fail("'" + std::string(t) + "' is not a number");
+        vals.push_back(v);
+      }
+    }
+    if (icol > h.ncol) { ended = true; break; }
+    if (icol < 1) lines.failAtLine(recordLine, "column number " + std::to_string(icol) + " is out of range");
+    if (irow == 0) continue;
+    int64_t row = irow;
+    if (irow > 0) {
+      if (nw < 0 || nw % (per * wordsPerReal))
+        lines.failAtLine(recordLine, "NW = " + std::to_string(nw) + " words do not make whole values (a " +
+                                         (wordsPerReal == 2 ? "double" : "single") + (cplx ? " complex" : "") +
+                                         " value takes " + std::to_string(per * wordsPerReal) + ")");
+      if (int64_t(vals.size()) != nw / wordsPerReal)
+        lines.failAtLine(recordLine, "the column record announces " + std::to_string(nw) + " words (" +
+                                         std::to_string(nw / wordsPerReal) + " numbers) but " +
+                                         std::to_string(vals.size()) + " numbers follow");
+    } else {
+      sawSparse = true;
+      row = -irow;
+      if (int64_t(vals.size()) != nw || nw % per)
+        lines.failAtLine(recordLine, "the string record announces " + std::to_string(nw) + " numbers but " +
+                                         std::to_string(vals.size()) + " follow");
+    }
+    const int64_t n = int64_t(vals.size()) / per;
+    if (row > h.nrow || row - 1 + n > h.nrow)
+      lines.failAtLine(recordLine, "column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));
+    for (int64_t k = 0; k < n; ++k)
+      es.push_back({row - 1 + k, icol - 1, cplx ? std::complex<double>(vals[size_t(2 * k)], vals[size_t(2 * k + 1)])
+                                                 : std::complex<double>(vals[size_t(k)])});
+  }
+  if (!ended) lines.failAtLine(headerLine, "matrix " + h.name + " has no end record (ICOL = NCOL + 1)");
+  try {
+    return finish(h, es, sawSparse, limits, file + ":" + std::to_string(headerLine));
+  } catch (Error& e) {
+    lines.failAtLine(headerLine, e.what());
+  }
+}
+
 std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& file,
                                   const ReadLimits& limits) {
   Lines lines(bytes, file);
@@ -167,8 +260,18 @@ std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& fil
     if (detail::trim(l).empty()) continue;
     Header h;
     size_t width = 0;
-    if (!parseTextHeader(l, h, width))
-      lines.fail("expected an OUTPUT4 header (4I8 NCOL NROW NFORM NTYPE, then the name)");
+    if (!parseTextHeader(l, h, width)) {
+      if (!parseHeader95(l, h))
+        lines.fail("expected an OUTPUT4 header (4I8 NCOL NROW NFORM NTYPE then the name, or "
+                   "NASTRAN-95's 1X,4I13,5X,2A4)");
+      try {
+        checkHeader(h, "OUTPUT4 header", limits);
+      } catch (Error& e) {
+        lines.fail(e.what());
+      }
+      out.push_back(readMatrix95(lines, h, limits, file));
+      continue;
+    }
     const int headerLine = lines.lineNo();
     const std::string where = file + ":" + std::to_string(headerLine);
     try {
@@ -188,7 +291,7 @@ std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& fil
         // Some writers omit the end record: the next matrix's header ends this one.
         Header next;
         size_t w2;
-        if (!es.empty() && parseTextHeader(l, next, w2)) { lines.unget(); ended = true; break; }
+        if (!es.empty() && (parseTextHeader(l, next, w2) || parseHeader95(l, next))) { lines.unget(); ended = true; break; }
         lines.fail("expected a column header ICOL IROW NW");
       }
       const int64_t icol = ints[0], irow = ints[1], nw = ints[2];
@@ -197,9 +300,7 @@ std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& fil
       if (icol > h.ncol) {
         // End record: its dummy value lines (possibly missing) run up to the next header.
         while (!lines.atEnd()) {
-          Header tmp;
-          size_t w2;
-          if (parseTextHeader(lines.peek(), tmp, w2)) break;
+          if (isHeaderLine(lines.peek())) break;
           lines.get();
         }
         ended = true;
@@ -209,33 +310,36 @@ std::vector<NamedMatrix> readText(std::string_view bytes, const std::string& fil
       if (irow > 0) {
         if (nw % per) lines.fail("a complex column needs an even number of words");
         const int64_t n = nw / per;
-        if (irow - 1 + n > h.nrow) lines.fail("column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));
+        if (irow > h.nrow || irow - 1 + n > h.nrow) lines.fail("column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));
         tv.read(nw, vals);
         for (int64_t k = 0; k < n; ++k) {
           std::complex<double> v = cplx ? std::complex<double>(vals[2 * k], vals[2 * k + 1]) : vals[k];
           es.push_back({irow - 1 + k, icol - 1, v});
         }
       } else if (irow == 0) {
+        // Sparse text columns count words as binary files do: a double (types 2 and 4) is
+        // two words, so NW and each string's L are twice the numbers printed.
         sawSparse = true;
+        const int64_t wordsPerReal = h.type % 2 == 0 ? 2 : 1;
         int64_t left = nw;
         while (left > 0) {
           if (lines.atEnd()) lines.fail("the file ends inside a sparse column");
           l = lines.get();
           int64_t row, L;
           if (h.bigmat) {
-            if (!lineInts(l, 2, ints)) lines.fail("expected a BIGMAT string header (L+1, IROW)");
+            if (!lineInts(l, 2, ints)) lines.fail("expected a BIGMAT string header (L+1, IROW) on a line of its own");
             L = ints[0] - 1; row = ints[1];
             left -= 2;
           } else {
-            if (!lineInts(l, 1, ints)) lines.fail("expected a string header IS");
+            if (!lineInts(l, 1, ints)) lines.fail("expected a string header IS = IROW + 65536 (L+1) on a line of its own");
             L = ints[0] / 65536 - 1; row = ints[0] % 65536;
             left -= 1;
           }
-          if (L < 0 || L > left || L % per || row < 1)
-            lines.fail("string header announces " + std::to_string(L) + " words at row " + std::to_string(row) + " (" + std::to_string(left) + " words left in the column)");
-          const int64_t n = L / per;
+          if (L < 0 || L > left || L % (per * wordsPerReal) || row < 1 || row > h.nrow)
+            lines.fail("string header announces " + std::to_string(L) + " words at row " + std::to_string(row) + " (" + std::to_string(left) + " words left in the column; a " + (wordsPerReal == 2 ? "double" : "single") + (cplx ? " complex value takes " : " value takes ") + std::to_string(per * wordsPerReal) + ")");
+          const int64_t n = L / (per * wordsPerReal);
           if (row - 1 + n > h.nrow) lines.fail("string runs past row " + std::to_string(h.nrow));
-          tv.read(L, vals);
+          tv.read(L / wordsPerReal, vals);
           left -= L;
           for (int64_t k = 0; k < n; ++k) {
             std::complex<double> v = cplx ? std::complex<double>(vals[2 * k], vals[2 * k + 1]) : vals[k];
@@ -374,7 +478,7 @@ std::vector<NamedMatrix> readBinary(std::string_view bytes, const std::string& f
         if (r.size() - 3 * W == size_t(nw) * valBytes && valBytes != W) bytesData = size_t(nw) * valBytes;
         if (bytesData % valBytes) rs.fail("data words do not make whole values");
         const int64_t n = int64_t(bytesData / valBytes);
-        if (irow - 1 + n > h.nrow) rs.fail("column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));
+        if (irow > h.nrow || irow - 1 + n > h.nrow) rs.fail("column " + std::to_string(icol) + " runs past row " + std::to_string(h.nrow));
         for (int64_t k = 0; k < n; ++k) es.push_back({irow - 1 + k, icol - 1, value(d + k * valBytes)});
       } else if (irow == 0) {
         sawSparse = true;
@@ -384,14 +488,16 @@ std::vector<NamedMatrix> readBinary(std::string_view bytes, const std::string& f
           int64_t row, L;
           if (h.bigmat) {
             if (left < 2) rs.fail("truncated BIGMAT string header");
-            L = loadI(q, int(W), lay.big) - 1; row = loadI(q + W, int(W), lay.big);
+            const int64_t lp1 = loadI(q, int(W), lay.big);  // L + 1; may be any 64-bit value
+            L = lp1 >= 1 && uint64_t(lp1) <= left ? lp1 - 1 : -1;
+            row = loadI(q + W, int(W), lay.big);
             q += 2 * W; left -= 2;
           } else {
             int64_t is = loadI(q, int(W), lay.big);
             L = is / 65536 - 1; row = is % 65536;
             q += W; left -= 1;
           }
-          if (L < 0 || uint64_t(L) > left || row < 1 || (size_t(L) * W) % valBytes)
+          if (L < 0 || uint64_t(L) > left || row < 1 || row > h.nrow || (size_t(L) * W) % valBytes)
             rs.fail("string header announces " + std::to_string(L) + " words at row " + std::to_string(row) + " (" + std::to_string(left) + " words left)");
           const int64_t n = int64_t(size_t(L) * W / valBytes);
           if (row - 1 + n > h.nrow) rs.fail("string runs past row " + std::to_string(h.nrow));
@@ -425,7 +531,8 @@ bool looksLikeTextOp4(std::string_view bytes) {
     if (detail::trim(l).empty()) continue;
     Header h;
     size_t w;
-    return parseTextHeader(l, h, w) && h.type >= 1 && h.type <= 4 && h.form >= 0 && h.form <= 9 && h.ncol >= 0;
+    return (parseTextHeader(l, h, w) || parseHeader95(l, h)) && h.type >= 1 && h.type <= 4 && h.form >= 0 &&
+           h.form <= 9 && h.ncol >= 0;
   }
   return false;
 }

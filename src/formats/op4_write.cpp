@@ -92,11 +92,13 @@ std::string writeText(const std::vector<NamedMatrix>& ms, const Op4WriteOptions&
       }
       if (k) out += '\n';
     };
-    // Short strings keep IS = IROW + 65536 (L + 1) within an 8-digit field.
-    auto runs = columnRuns(m, !sparse, sparse && !bigmat ? 500 : int64_t(1) << 40);
+    // Sparse columns count words as NASTRAN does (a double is two words, in NW and in L);
+    // short strings keep IS = IROW + 65536 (L + 1) within an 8-digit field.
+    const int per = cplx ? 2 : 1;
+    const long long wordsPerValue = per * (dbl ? 2 : 1);
+    auto runs = columnRuns(m, !sparse, sparse && !bigmat ? 1000 / wordsPerValue : int64_t(1) << 40);
     for (size_t j = 0; j < runs.size(); ++j) {
       if (runs[j].empty()) continue;
-      const int per = cplx ? 2 : 1;
       if (!sparse) {
         const Run& r = runs[j][0];
         std::snprintf(buf, sizeof buf, "%8zu%8lld%8lld\n", j + 1, (long long)(r.row + 1), (long long)(per * r.v.size()));
@@ -105,11 +107,11 @@ std::string writeText(const std::vector<NamedMatrix>& ms, const Op4WriteOptions&
         continue;
       }
       long long nw = 0;
-      for (const Run& r : runs[j]) nw += (bigmat ? 2 : 1) + per * (long long)r.v.size();
+      for (const Run& r : runs[j]) nw += (bigmat ? 2 : 1) + wordsPerValue * (long long)r.v.size();
       std::snprintf(buf, sizeof buf, "%8zu%8d%8lld\n", j + 1, 0, nw);
       out += buf;
       for (const Run& r : runs[j]) {
-        const long long L = per * (long long)r.v.size();
+        const long long L = wordsPerValue * (long long)r.v.size();
         if (bigmat) std::snprintf(buf, sizeof buf, "%8lld%8lld\n", L + 1, (long long)(r.row + 1));
         else std::snprintf(buf, sizeof buf, "%8lld\n", (long long)(r.row + 1) + 65536LL * (L + 1));
         out += buf;

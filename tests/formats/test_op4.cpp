@@ -196,15 +196,15 @@ TEST(Op4, HandMade64BitBigmat) {
 // ------------------------------------------------------------ hand-made text files
 
 TEST(Op4, HandMadeTextSparseTouchingAndForms) {
-  // A sparse column (IS = row + 65536 (L+1)), values touching, a three-digit exponent without
+  // A sparse column (IS = row + 65536 (L+1), L in words), values touching, a three-digit exponent without
   // E, a diagonal form stored as one column, an identity form without data and a symmetric
   // form stored as its lower triangle.
   std::string t =
       "       2       4       2       2SP      1P,3E23.16\n"
-      "       2       0       5\n"
-      "  196609\n"                      // row 1, L = 2
+      "       2       0       8\n"      // words: a double is two
+      "  327681\n"                      // row 1, L = 4 words
       "  1.0000000000000000E+00 -2.5000000000000000E-01\n"
-      "  131075\n"                      // row 3, L = 1
+      "  196611\n"                      // row 3, L = 2 words
       " 4.0000000000000000-100\n"
       "       3       1       1\n"
       "  0.0000000000000000E+00\n"
@@ -395,6 +395,28 @@ TEST(Op4, MalformedBinaryNamesRecord) {
   EXPECT_NE(m.find("markers disagree"), std::string::npos) << m;
   m = messageOf(c.out.substr(0, c.out.size() - 3));
   EXPECT_NE(m.find("record 2"), std::string::npos) << m;
+}
+
+TEST(Op4, ExtremeIntegersInBinaryHeadersAndStrings) {
+  // 64-bit words reach INT64_MIN: a BIGMAT row count of INT64_MIN must not be negated (signed
+  // overflow; found by fuzzing under UBSan, issue 17.16), nor a string's L+1 decremented.
+  Bytes b{true, 8, {}, {}};
+  b.i(1); b.i(INT64_MIN); b.i(2); b.i(2); b.s("A       "); b.s("        "); b.end(8);
+  b.i(2); b.i(1); b.i(1); b.d(0.0); b.end(8);
+  std::string m = messageOf(b.out);
+  EXPECT_NE(m.find("out of range"), std::string::npos) << m;
+  Bytes c{false, 8, {}, {}};
+  c.i(1); c.i(-3); c.i(2); c.i(2); c.s("B       "); c.s("        "); c.end(8);
+  c.i(1); c.i(0); c.i(3); c.i(INT64_MIN); c.i(1); c.d(1.0); c.end(8);  // L+1 = INT64_MIN
+  c.i(2); c.i(1); c.i(1); c.d(0.0); c.end(8);
+  m = messageOf(c.out);
+  EXPECT_NE(m.find("string header announces"), std::string::npos) << m;
+  Bytes d{false, 8, {}, {}};
+  d.i(1); d.i(3); d.i(2); d.i(2); d.s("C       "); d.s("        "); d.end(8);
+  d.i(1); d.i(INT64_MAX); d.i(1); d.d(1.0); d.end(8);  // first row INT64_MAX
+  d.i(2); d.i(1); d.i(1); d.d(0.0); d.end(8);
+  m = messageOf(d.out);
+  EXPECT_NE(m.find("runs past row 3"), std::string::npos) << m;
 }
 
 TEST(Op4, HugeHeaderWithoutDataStaysSmall) {

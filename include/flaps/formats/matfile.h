@@ -32,3 +32,19 @@ void writeMatFile(const std::string& path, const std::vector<NamedMatrix>& matri
 std::string matlabName(const std::string& name);
 
 }  // namespace flaps::formats
+
+namespace flaps::formats {
+
+// One field of a struct written by writeMatStruct: a numeric column vector, or (when `text` is
+// not empty) a cell column of strings.
+struct MatField {
+  std::string name;
+  std::vector<double> numbers;
+  std::vector<std::string> text;
+};
+
+// A v5 MAT-file holding one 1x1 struct named `structName` (made a MATLAB identifier), whose
+// fields are column vectors of equal length, e.g. a solution exported by export{id=pk, o=pk.mat}.
+void writeMatStruct(const std::string& path, const std::string& structName, const std::vector<MatField>& fields);
+
+}  // namespace flaps::formats
