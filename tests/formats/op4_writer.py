@@ -84,12 +84,13 @@ def parse_back(texts, cplx, single):
 
 # ------------------------------------------------------------------ MSC dialect
 
-def msc_matrix(f, ref, name, a, form, sparse, bigmat):
+def msc_matrix(f, ref, name, a, form, sparse, bigmat, single=False):
     cplx = np.iscomplexobj(a)
-    mtype = 4 if cplx else 2
+    mtype = (3 if cplx else 1) if single else (4 if cplx else 2)
     rows, cols = a.shape
     per = 2 if cplx else 1
-    width, digits, perline = 23, 16, 3
+    wpr = 1 if single else 2  # words per real number
+    width, digits, perline = (16, 9, 5) if single else (23, 16, 3)
     f.write(f"{cols:8d}{-rows if bigmat else rows:8d}{form:8d}{mtype:8d}{name:<8s}1P,{perline}E{width}.{digits}\n")
     printed = {}
 
@@ -97,7 +98,7 @@ def msc_matrix(f, ref, name, a, form, sparse, bigmat):
         texts = [f"{x:{width}.{digits}E}" for x in reals(vals, cplx)]
         for k in range(0, len(texts), perline):
             f.write("".join(texts[k:k + perline]) + "\n")
-        return parse_back(texts, cplx, False)
+        return parse_back(texts, cplx, single)
 
     for j in range(cols):
         rs = runs_of(a[:, j])
@@ -111,10 +112,10 @@ def msc_matrix(f, ref, name, a, form, sparse, bigmat):
                 printed[(first + k, j)] = v
             continue
         hdr = 2 if bigmat else 1
-        nw = sum(hdr + 2 * per * len(v) for _, v in rs)  # a double is two words
+        nw = sum(hdr + wpr * per * len(v) for _, v in rs)  # a double is two words
         f.write(f"{j + 1:8d}{0:8d}{nw:8d}\n")
         for r0, vals in rs:
-            L = 2 * per * len(vals)
+            L = wpr * per * len(vals)
             if bigmat:
                 f.write(f"{L + 1:8d}{r0 + 1:8d}\n")
             else:
@@ -122,7 +123,7 @@ def msc_matrix(f, ref, name, a, form, sparse, bigmat):
             for k, v in enumerate(values(vals)):
                 printed[(r0 + k, j)] = v
     f.write(f"{cols + 1:8d}{1:8d}{1:8d}\n{1.0:{width}.{digits}E}\n")
-    ref.add(name, a, cplx, False, printed)
+    ref.add(name, a, cplx, single, printed)
 
 
 # ------------------------------------------------------------------ NASTRAN-95 dialect
@@ -211,6 +212,8 @@ def main():
         msc_matrix(f, ref, "SPN", sprand(8, 3, 0.5, False), 2, sparse=True, bigmat=False)
         msc_matrix(f, ref, "SPNC", sprand(5, 5, 0.5, True), 1, sparse=True, bigmat=False)
         msc_matrix(f, ref, "DNS", rng.standard_normal((3, 2)), 2, sparse=False, bigmat=False)
+        msc_matrix(f, ref, "SPS", sprand(6, 3, 0.5, False), 2, sparse=True, bigmat=False, single=True)
+        msc_matrix(f, ref, "SPSC", sprand(4, 3, 0.6, True), 2, sparse=True, bigmat=True, single=True)
 
     # NASTRAN-95 dialect: a 3-mode model (typsec's plunge/pitch section plus an uncoupled
     # third mode) with QHHL 3 x 9 = three 3x3 blocks side by side, and format corner cases.

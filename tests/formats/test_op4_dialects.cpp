@@ -83,9 +83,9 @@ TEST(Op4Dialects, MscAsciiSparseBigmatAndNonBigmat) {
   if (dir.empty()) GTEST_SKIP() << "/usr/bin/python3 with numpy is absent";
   auto ref = readReference(dir + "/reference.txt");
   auto ms = readOp4(dir + "/msc.op4");
-  ASSERT_EQ(ms.size(), 5u);
-  expectMatches(ms, ref, {"SPB", "SPBC", "SPN", "SPNC", "DNS"});
-  for (const char* sparse : {"SPB", "SPBC", "SPN", "SPNC"})
+  ASSERT_EQ(ms.size(), 7u);
+  expectMatches(ms, ref, {"SPB", "SPBC", "SPN", "SPNC", "DNS", "SPS", "SPSC"});
+  for (const char* sparse : {"SPB", "SPBC", "SPN", "SPNC", "SPS", "SPSC"})
     EXPECT_TRUE(std::find_if(ms.begin(), ms.end(), [&](const NamedMatrix& m) { return m.name == sparse; })->isSparse());
 }
 
