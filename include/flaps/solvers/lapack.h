@@ -1,4 +1,6 @@
-// LAPACK routines called directly (Eigen has no complex generalized eigensolver).
+// LAPACK routines called directly (Eigen has no complex generalized eigensolver, and the
+// flutter corrector factors its complex bordered matrix with the BLAS-3 zgetrf of the
+// LAPACK the build links: OpenBLAS when installed, README "Linear algebra").
 // Fortran calling convention: every argument by pointer, and the hidden lengths of
 // the character arguments at the end.
 #pragma once
@@ -12,4 +14,22 @@ void zggev_(const char* jobvl, const char* jobvr, const int* n, std::complex<dou
             std::complex<double>* b, const int* ldb, std::complex<double>* alpha, std::complex<double>* beta,
             std::complex<double>* vl, const int* ldvl, std::complex<double>* vr, const int* ldvr,
             std::complex<double>* work, const int* lwork, double* rwork, int* info, std::size_t, std::size_t);
+// LU factorization with partial pivoting, and solves with it (trans 'N' or 'C').
+void zgetrf_(const int* m, const int* n, std::complex<double>* a, const int* lda, int* ipiv, int* info);
+void zgetrs_(const char* trans, const int* n, const int* nrhs, const std::complex<double>* a, const int* lda,
+             const int* ipiv, std::complex<double>* b, const int* ldb, int* info, std::size_t);
+// Reciprocal condition number estimate (1-norm) from the LU, and the matrix 1-norm.
+void zgecon_(const char* norm, const int* n, const std::complex<double>* a, const int* lda, const double* anorm,
+             double* rcond, std::complex<double>* work, double* rwork, int* info, std::size_t);
+double zlange_(const char* norm, const int* m, const int* n, const std::complex<double>* a, const int* lda,
+               double* work, std::size_t);
 }
+
+namespace flaps::solvers {
+
+// Keeps the BLAS single-threaded (OpenBLAS: openblas_set_num_threads(1)) unless the user set
+// OPENBLAS_NUM_THREADS: stab parallelizes over modes, and BLAS threads inside each mode thread
+// would only compete for the same cores. Idempotent; a no-op for other BLAS libraries.
+void useSingleThreadedBlas();
+
+}  // namespace flaps::solvers
