@@ -29,6 +29,29 @@ constexpr double kSingularRcond = 1e-14;
 
 }  // namespace
 
+bool ContinuationProblem::factor(const Eigen::VectorXd& x) {
+  jacobian(x, frozen_);
+  luValid_ = false;
+  return true;
+}
+
+bool ContinuationProblem::solve(const Eigen::VectorXd& c, const Eigen::VectorXd& rhs, Eigen::VectorXd& sol) {
+  const Eigen::Index n1 = frozen_.cols();
+  if (frozen_.rows() != n1 - 1 || c.size() != n1 || rhs.size() != n1) return false;
+  if (!luValid_ || luRow_.size() != n1 || luRow_ != c) {
+    Eigen::MatrixXd a(n1, n1);
+    a.topRows(n1 - 1) = frozen_;
+    a.row(n1 - 1) = c.transpose();
+    lu_.compute(a);
+    luRow_ = c;
+    luValid_ = true;
+    luSingular_ = !(lu_.rcond() > kSingularRcond);
+  }
+  if (luSingular_) return false;
+  sol = lu_.solve(rhs);
+  return true;
+}
+
 bool tangentVector(const Eigen::MatrixXd& jac, const Eigen::VectorXd& c, Eigen::VectorXd& t) {
   const Eigen::Index n1 = jac.cols();
   Eigen::MatrixXd a(n1, n1);
@@ -46,16 +69,14 @@ bool tangentVector(const Eigen::MatrixXd& jac, const Eigen::VectorXd& c, Eigen::
 }
 
 bool correctOnHyperplane(ContinuationProblem& problem, Eigen::VectorXd& x, const Eigen::VectorXd& c,
-                         double d, const ContinuationOptions& opt, int* iterations, int* jacobians) {
+                         double d, const ContinuationOptions& opt, int* iterations, int* jacobians, bool reuse) {
   const Eigen::Index n1 = x.size();
   Eigen::VectorXd f, r(n1), dx;
-  Eigen::MatrixXd jac, a(n1, n1);
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   // Chord iterations: the factored Jacobian is kept while each step is at most a
   // quarter of the one before (fast linear convergence) and refactored when the
   // contraction is slower. The factorization is the O(n^3) part of a step on
   // large models; the converged point is the same to the tolerances.
-  bool refactor = true;
+  bool refactor = !reuse || !opt.chord;
   double prevNormF = 0.0, prevStep = 0.0, lastStep = 1e300;
   for (int it = 0; it <= opt.maxNewton; ++it) {
     problem.residual(x, f);
@@ -66,17 +87,12 @@ bool correctOnHyperplane(ContinuationProblem& problem, Eigen::VectorXd& x, const
     // Growth of the residual after the first correction means Newton is not converging.
     if (it > 1 && normF > 2.0 * prevNormF && normF > opt.ferr) return false;
     if (refactor) {
-      problem.jacobian(x, jac);
       if (jacobians) ++*jacobians;
-      a.topRows(n1 - 1) = jac;
-      a.row(n1 - 1) = c.transpose();
-      lu.compute(a);
-      if (!(lu.rcond() > kSingularRcond)) return false;
+      if (!problem.factor(x)) return false;
     }
-    r.head(n1 - 1) = f;
-    r(n1 - 1) = c.dot(x) - d;
-    dx = lu.solve(-r);
-    if (!allFinite(dx)) return false;
+    r.head(n1 - 1) = -f;
+    r(n1 - 1) = d - c.dot(x);
+    if (!problem.solve(c, r, dx) || !allFinite(dx)) return false;
     const double step = dx.norm();
     if (it > 1 && step > 2.0 * prevStep && step > opt.abserr + opt.relerr * x.norm()) return false;
     refactor = !opt.chord || (it > 0 && step > 0.25 * prevStep);
@@ -110,10 +126,18 @@ class Tracer {
     res_.points.push_back(pt);
     return !callback_ || callback_(res_.points.back());
   }
+  // The unit tangent at x bordered with row c (c . t > 0); the factorization made here is
+  // what the next step's corrector starts from.
   bool tangentAt(const Eigen::VectorXd& x, const Eigen::VectorXd& c, Eigen::VectorXd& t) {
-    problem_.jacobian(x, jac_);
     ++res_.jacobianEvaluations;
-    return tangentVector(jac_, c, t);
+    if (!problem_.factor(x)) return false;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(x.size());
+    rhs(x.size() - 1) = 1.0;
+    if (!problem_.solve(c, rhs, t)) return false;
+    const double nrm = t.norm();
+    if (!(nrm > 0) || !std::isfinite(nrm)) return false;
+    t /= nrm;
+    return true;
   }
   int chooseParameter(const Eigen::VectorXd& t, const Eigen::VectorXd& tprev, int prevIpc) const;
   bool correctComponent(Eigen::VectorXd& x, int k, double v);
@@ -124,7 +148,6 @@ class Tracer {
   const ContinuationOptions& opt_;
   const PointCallback& callback_;
   ContinuationResult res_;
-  Eigen::MatrixXd jac_;
 
  public:
   ContinuationResult& partial() { return res_; }
@@ -240,14 +263,22 @@ ContinuationResult Tracer::run(const Eigen::VectorXd& x0) {
     ipc = chooseParameter(t, tprev, ipc);
     bool ok = false;
     int newtonIts = 0;
+    bool reuse = true;  // the factorization made for the tangent at x
     while (!ok) {
       const Eigen::VectorXd xp = x + h * t;
       xc = xp;
       Eigen::VectorXd c = Eigen::VectorXd::Zero(n1);
       c(ipc) = 1.0;
       newtonIts = 0;
-      ok = correctOnHyperplane(problem_, xc, c, xp(ipc), opt_, &newtonIts, &res_.jacobianEvaluations);
+      ok = correctOnHyperplane(problem_, xc, c, xp(ipc), opt_, &newtonIts, &res_.jacobianEvaluations, reuse);
       res_.newtonIterations += newtonIts;
+      if (!ok && reuse) {  // the old factorization may be what failed: once more with a fresh one
+        xc = xp;
+        newtonIts = 0;
+        ok = correctOnHyperplane(problem_, xc, c, xp(ipc), opt_, &newtonIts, &res_.jacobianEvaluations);
+        res_.newtonIterations += newtonIts;
+      }
+      reuse = false;
       if (ok) ok = (xc - xp).norm() <= opt_.maxCorrection * h;
       if (ok) ok = tangentAt(xc, c, tc);
       if (ok) {

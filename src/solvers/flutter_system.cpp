@@ -1,9 +1,37 @@
 // The flutter equation 7.8 and the p-k dynamic matrix; see flutter.h for the mathematics.
 #include "flaps/solvers/flutter.h"
 
+#include <cmath>
 #include <stdexcept>
 
+#include "flaps/solvers/lapack.h"
+
 namespace flaps::solvers {
+
+using cd = std::complex<double>;
+
+void DynamicMatrix::value(const Eigen::VectorXd& a, Eigen::MatrixXcd& D) {
+  std::vector<Eigen::MatrixXcd> dD;
+  evaluate(a, D, dD);
+}
+
+void DynamicMatrix::valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
+                                    Eigen::MatrixXcd& G) {
+  std::vector<Eigen::MatrixXcd> dD;
+  evaluate(a, D, dD);
+  G.resize(D.rows(), static_cast<Eigen::Index>(dD.size()));
+  for (size_t j = 0; j < dD.size(); ++j) G.col(static_cast<Eigen::Index>(j)).noalias() = dD[j] * q;
+}
+
+namespace {
+
+// The augmented matrix counts as singular below this reciprocal condition estimate (as the
+// dense corrector of continuation.cpp); the bordered B falls back to the dense form below
+// kBorderRcond (a border that failed, not a singular problem).
+constexpr double kSingularRcond = 1e-14;
+constexpr double kBorderRcond = 1e-13;
+
+}  // namespace
 
 FlutterManifold::FlutterManifold(DynamicMatrix& dm, Eigen::VectorXd scales, int k, double rowScale,
                                  Normalization norm)
@@ -40,8 +68,8 @@ Eigen::VectorXd FlutterManifold::actives(const Eigen::VectorXd& x) const {
 void FlutterManifold::evaluateAt(const Eigen::VectorXd& x) {
   const Eigen::VectorXd a = actives(x);
   if (have_ && a.size() == last_.size() && a == last_) return;
-  have_ = false;
-  dm_.evaluate(a, D_, dD_);
+  have_ = haveDd_ = false;
+  dm_.value(a, D_);
   last_ = a;
   have_ = true;
 }
@@ -63,7 +91,13 @@ void FlutterManifold::residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
 }
 
 void FlutterManifold::jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& J) {
-  evaluateAt(x);
+  const Eigen::VectorXd a = actives(x);
+  if (!(haveDd_ && a.size() == last_.size() && a == last_)) {
+    have_ = haveDd_ = false;
+    dm_.evaluate(a, D_, dD_);
+    last_ = a;
+    have_ = haveDd_ = true;
+  }
   const Eigen::VectorXcd q = raw(x);
   const int n = n_;
   const int na = static_cast<int>(scales_.size());
@@ -88,6 +122,160 @@ void FlutterManifold::jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& J) {
   J(2 * n + 1, n + k_) = 1.0;
 }
 
+bool FlutterManifold::denseFactor(const Eigen::VectorXd& x) {
+  jacobian(x, Jd_);
+  dense_ = true;
+  luValid_ = false;
+  return Jd_.allFinite();
+}
+
+bool FlutterManifold::factor(const Eigen::VectorXd& x) {
+  dense_ = false;
+  luValid_ = false;
+  const int n = n_, m = static_cast<int>(scales_.size()), n1 = n + 1;
+  const Eigen::VectorXd a = actives(x);
+  const Eigen::VectorXcd q = raw(x);
+  have_ = haveDd_ = false;
+  dm_.valueAndColumns(a, q, D_, G_);
+  last_ = a;
+  have_ = true;
+  if (G_.rows() != n || G_.cols() != m) throw std::logic_error("FlutterManifold: derivative columns of the wrong size");
+  if (!D_.allFinite() || !G_.allFinite()) return false;
+  for (int j = 0; j < m; ++j) G_.col(j) *= scales_(j);
+  double beta = D_.norm() / std::sqrt(static_cast<double>(n));
+  if (!(beta > 0) || !std::isfinite(beta)) beta = 1.0;
+  const double qn = q.norm();
+  if (!(qn > 0)) return denseFactor(x);
+  // First factorization of the curve: border with the largest derivative column, then
+  // once more with the left null vector that factorization estimates.
+  const bool fresh = u_.size() != n;
+  if (fresh) {
+    Eigen::Index j = 0;
+    if (m > 0) G_.colwise().norm().maxCoeff(&j);
+    u_ = m > 0 ? Eigen::VectorXcd(G_.col(j)) : Eigen::VectorXcd::Ones(n);
+    if (!(u_.norm() > 0)) u_ = Eigen::VectorXcd::Ones(n);
+    u_.normalize();
+  }
+  double rcond = 0.0;
+  ipiv_.resize(static_cast<size_t>(n1));
+  for (int pass = 0; pass < (fresh ? 2 : 1); ++pass) {
+    B_.resize(n1, n1);
+    B_.topLeftCorner(n, n) = D_;
+    B_.col(n).head(n) = beta * u_;
+    B_.row(n).head(n) = (beta / qn) * q.adjoint();
+    B_(n, n) = 0.0;
+    std::vector<double> rwork(2 * static_cast<size_t>(n1));
+    const double anorm = zlange_("1", &n1, &n1, B_.data(), &n1, rwork.data(), 1);
+    int info = 0;
+    zgetrf_(&n1, &n1, B_.data(), &n1, ipiv_.data(), &info);
+    if (info != 0) return denseFactor(x);
+    std::vector<cd> work(2 * static_cast<size_t>(n1));
+    zgecon_("1", &n1, B_.data(), &n1, &anorm, &rcond, work.data(), rwork.data(), &info, 1);
+    // The next border: B^-* e_(n+1) = [u; nu] has D^* u = -nu w, b^* u = 1.
+    Eigen::VectorXcd l = Eigen::VectorXcd::Zero(n1);
+    l(n) = 1.0;
+    const int one = 1;
+    zgetrs_("C", &n1, &one, B_.data(), &n1, ipiv_.data(), l.data(), &n1, &info, 1);
+    const double ln = l.head(n).norm();
+    if (ln > 0 && std::isfinite(ln)) u_ = l.head(n) / ln;
+  }
+  if (!(rcond > kBorderRcond)) return denseFactor(x);
+  // B^-1 [-G; 0] and B^-1 e_(n+1): the columns of the small real system.
+  Z_.setZero(n1, m + 1);
+  Z_.topLeftCorner(n, m) = -G_;
+  Z_(n, m) = 1.0;
+  const int nrhs = m + 1;
+  int info = 0;
+  zgetrs_("N", &n1, &nrhs, B_.data(), &n1, ipiv_.data(), Z_.data(), &n1, &info, 1);
+  if (info != 0 || !Z_.allFinite()) return denseFactor(x);
+  Z_.conservativeResize(n1, m + 2);
+  Z_.col(m + 1) = cd(0.0, 1.0) * Z_.col(m);  // sigma = Re sigma + i Im sigma
+  // The normalisation and phase rows, Re(v^* y) + h^T z.
+  V_.setZero(n, 2);
+  H_.setZero(2, m);
+  if (norm_.index < 0) {
+    V_.col(0) = 2.0 * q;
+  } else {
+    V_(norm_.index, 0) = 1.0;
+    if (norm_.active >= 0) H_(0, norm_.active) = -scales_(norm_.active) / norm_.scale;
+  }
+  V_(k_, 1) = cd(0.0, 1.0);
+  return true;
+}
+
+bool FlutterManifold::solve(const Eigen::MatrixXd& rows, const Eigen::VectorXd& rhs, Eigen::VectorXd& sol) {
+  const int n = n_, m = static_cast<int>(scales_.size()), nu = unknowns();
+  if (rows.rows() != nu - equations() || rows.cols() != nu || rhs.size() != nu) return false;
+  if (dense_) {
+    if (!luValid_ || luRows_.rows() != rows.rows() || luRows_ != rows) {
+      Eigen::MatrixXd A(nu, nu);
+      A.topRows(Jd_.rows()) = Jd_;
+      A.bottomRows(rows.rows()) = rows;
+      luD_.compute(A);
+      luRows_ = rows;
+      luValid_ = true;
+    }
+    if (!(luD_.rcond() > kSingularRcond)) return false;
+    sol = luD_.solve(rhs);
+    return sol.allFinite();
+  }
+  const int n1 = n + 1, k = m + 2, ne = static_cast<int>(rows.rows());
+  y0_.resize(n1);
+  y0_.real().head(n) = rhs.head(n) / rowScale_;
+  y0_.imag().head(n) = rhs.segment(n, n) / rowScale_;
+  y0_(n) = 0.0;
+  const int one = 1;
+  int info = 0;
+  zgetrs_("N", &n1, &one, B_.data(), &n1, ipiv_.data(), y0_.data(), &n1, &info, 1);
+  if (info != 0) return false;
+  // Unknowns u = [z; Re sigma; Im sigma]; y = y0 + sum_l u_l Y_l.
+  // The rows of the small system applied to a vector [Y; mu].
+  auto apply = [&](const auto& Y, Eigen::VectorXd& out) {
+    out.resize(k);
+    out(0) = Y(n).real();
+    out(1) = Y(n).imag();
+    for (int r = 0; r < 2; ++r) out(2 + r) = V_.col(r).dot(Y.head(n)).real();
+    for (int e = 0; e < ne; ++e)
+      out(4 + e) = rows.row(e).head(n).dot(Y.head(n).real()) + rows.row(e).segment(n, n).dot(Y.head(n).imag());
+  };
+  Eigen::MatrixXd S(k, k);
+  Eigen::VectorXd t(k), col;
+  for (int l = 0; l < k; ++l) {
+    apply(Z_.col(l), col);
+    if (l < m) {
+      col.segment(2, 2) += H_.col(l);
+      for (int e = 0; e < ne; ++e) col(4 + e) += rows(e, 2 * n + l);
+    }
+    S.col(l) = col;
+  }
+  apply(y0_, col);
+  t(0) = -col(0);
+  t(1) = -col(1);
+  for (int r = 0; r < 2 + ne; ++r) t(2 + r) = rhs(2 * n + r) - col(2 + r);
+  // Equilibrated, so that the singularity test does not depend on the units of the rows.
+  Eigen::VectorXd rs(k), cs(k);
+  for (int i = 0; i < k; ++i) {
+    const double v = S.row(i).cwiseAbs().maxCoeff();
+    rs(i) = v > 0 ? 1.0 / v : 1.0;
+  }
+  S = rs.asDiagonal() * S;
+  for (int j = 0; j < k; ++j) {
+    const double v = S.col(j).cwiseAbs().maxCoeff();
+    cs(j) = v > 0 ? 1.0 / v : 1.0;
+  }
+  S = S * cs.asDiagonal();
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
+  if (!(lu.rcond() > kSingularRcond)) return false;
+  const Eigen::VectorXd u = cs.cwiseProduct(lu.solve(rs.cwiseProduct(t)));
+  Eigen::VectorXcd y = y0_.head(n);
+  for (int l = 0; l < k; ++l) y.noalias() += u(l) * Z_.col(l).head(n);
+  sol.resize(nu);
+  sol.head(n) = y.real();
+  sol.segment(n, n) = y.imag();
+  sol.tail(m) = u.head(m);
+  return sol.allFinite();
+}
+
 FlutterSystem::FlutterSystem(DynamicMatrix& dm, Eigen::Vector3d scales, int k, double rowScale, Normalization norm)
     : manifold_(dm, Eigen::VectorXd(scales), k, rowScale, norm) {}
 
@@ -106,7 +294,6 @@ std::unique_ptr<DynamicMatrix> PkFlutterMatrix::clone() const {
 }
 
 void PkFlutterMatrix::evaluate(const Eigen::VectorXd& a, Eigen::MatrixXcd& D, std::vector<Eigen::MatrixXcd>& dD) {
-  using cd = std::complex<double>;
   const double V = a(0), w = a(1), g = a(2);
   const cd s(0.5 * g * w, w);
   const cd p = s / V;
@@ -125,9 +312,32 @@ void PkFlutterMatrix::evaluate(const Eigen::VectorXd& a, Eigen::MatrixXcd& D, st
   }
 }
 
+void PkFlutterMatrix::value(const Eigen::VectorXd& a, Eigen::MatrixXcd& D) {
+  const double V = a(0), w = a(1), g = a(2);
+  const cd s(0.5 * g * w, w);
+  const double q = 0.5 * rho_ * V * V;
+  aero_(s / V, Q_, Qr_, Qi_);
+  D = (s * s) * M_ + s * C_ + cd(1.0, sdamp_) * K_ - q * Q_;
+}
+
+void PkFlutterMatrix::valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& x, Eigen::MatrixXcd& D,
+                                      Eigen::MatrixXcd& G) {
+  value(a, D);
+  const double V = a(0), w = a(1), g = a(2);
+  const cd s(0.5 * g * w, w);
+  const double q = 0.5 * rho_ * V * V;
+  const cd ds[3] = {cd(0.0, 0.0), cd(0.5 * g, 1.0), cd(0.5 * w, 0.0)};
+  const cd dp[3] = {-s / (V * V), ds[1] / V, ds[2] / V};
+  const double dq[3] = {rho_ * V, 0.0, 0.0};
+  // (2 s M + C) x, Q x, Qr x, Qi x: five matrix-vector products.
+  const Eigen::VectorXcd dsx = 2.0 * s * (M_ * x) + C_ * x;
+  const Eigen::VectorXcd Qx = Q_ * x, Qrx = Qr_ * x, Qix = Qi_ * x;
+  G.resize(x.size(), 3);
+  for (int j = 0; j < 3; ++j) G.col(j) = ds[j] * dsx - dq[j] * Qx - q * (dp[j].real() * Qrx + dp[j].imag() * Qix);
+}
+
 void PkFlutterMatrix::characteristic(double V, std::complex<double> s, Eigen::MatrixXcd& D,
                                      Eigen::MatrixXcd& dDdsigma, Eigen::MatrixXcd& dDdomega) {
-  using cd = std::complex<double>;
   const cd p = s / V;
   const double q = 0.5 * rho_ * V * V;
   aero_(p, Q_, Qr_, Qi_);

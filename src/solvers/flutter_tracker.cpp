@@ -1,6 +1,7 @@
 // Mode tracking on the flutter system; see flutter_tracker.h.
 #include "flaps/solvers/flutter_tracker.h"
 
+#include "flaps/solvers/lapack.h"
 #include "flaps/solvers/startpoints.h"
 
 #include <algorithm>
@@ -44,9 +45,8 @@ FlutterCurve trackMode(DynamicMatrix& dm, const FlutterStart& start, const Flutt
   curve.phaseIndex = static_cast<int>(k);
 
   Eigen::MatrixXcd D;
-  std::vector<Eigen::MatrixXcd> dD;
   Eigen::VectorXd a0 = start.actives;
-  dm.evaluate(a0, D, dD);
+  dm.value(a0, D);
   const double nd = D.norm();
   Normalization normScaled = norm;
   if (norm.index >= 0) normScaled.scale = q.norm();
@@ -113,6 +113,7 @@ FlutterCurve trackMode(DynamicMatrix& dm, const FlutterStart& start, const Flutt
 std::vector<FlutterCurve> trackFlutter(const DynamicMatrix& dm, const std::vector<FlutterStart>& starts,
                                        const FlutterTrackOptions& opt) {
   std::vector<FlutterCurve> curves(starts.size());
+  useSingleThreadedBlas();  // the threads are over modes (lapack.h)
   auto work = [&](std::size_t i) {
     try {
       auto mine = dm.clone();

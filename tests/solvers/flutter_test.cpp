@@ -132,6 +132,115 @@ TEST(FlutterSystem, PkMatrixDerivativesMatchFiniteDifferences) {
   EXPECT_LT((Dp - D).norm(), 1e-12 * D.norm());
 }
 
+namespace {
+
+// The dense real solution of the augmented system [J; c^T] sol = rhs.
+Eigen::VectorXd denseAugmentedSolve(FlutterSystem& sys, const Eigen::VectorXd& x, const Eigen::VectorXd& c,
+                                    const Eigen::VectorXd& rhs) {
+  Eigen::MatrixXd J;
+  sys.jacobian(x, J);
+  Eigen::MatrixXd A(J.rows() + 1, J.cols());
+  A.topRows(J.rows()) = J;
+  A.row(J.rows()) = c.transpose();
+  return A.fullPivLu().solve(rhs);
+}
+
+}  // namespace
+
+TEST(FlutterSystem, DerivativeColumnsMatchFiniteDifferences) {
+  std::mt19937 g(5);
+  const int n = 5;
+  PkFlutterMatrix dm(randomComplex(n, g), randomComplex(n, g, 0.1), randomComplex(n, g, 100.0),
+                     wavyAero(randomComplex(n, g), randomComplex(n, g), randomComplex(n, g)), 1.1e-3, 0.03);
+  const Eigen::VectorXcd q = randomComplex(n, g).col(1);
+  Eigen::VectorXd a(3);
+  a << 250.0, 31.0, -0.07;
+  Eigen::MatrixXcd D, Dv, G, Dp, Dm;
+  std::vector<Eigen::MatrixXcd> dD;
+  dm.valueAndColumns(a, q, D, G);
+  dm.evaluate(a, Dv, dD);
+  dm.value(a, Dp);
+  EXPECT_EQ((D - Dv).norm(), 0.0);
+  EXPECT_EQ((Dp - Dv).norm(), 0.0);
+  ASSERT_EQ(G.cols(), 3);
+  const double h[3] = {1e-4, 1e-5, 1e-7};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LT((G.col(j) - dD[j] * q).norm(), 1e-12 * (1.0 + G.col(j).norm())) << j;
+    Eigen::VectorXd ap = a, am = a;
+    ap(j) += h[j];
+    am(j) -= h[j];
+    dm.value(ap, Dp);
+    dm.value(am, Dm);
+    const Eigen::VectorXcd fd = (Dp - Dm) * q / (2 * h[j]);
+    EXPECT_LT((fd - G.col(j)).norm(), 1e-6 * (1.0 + G.col(j).norm())) << "active " << j;
+  }
+}
+
+// The complex bordered factorization solves the same augmented system as the dense real
+// Jacobian, away from the flutter surface, for every normalization, and on it (D singular).
+TEST(FlutterSystem, BorderedSolveMatchesDenseJacobian) {
+  std::mt19937 g(3);
+  const int n = 6;
+  PkFlutterMatrix dm(randomComplex(n, g), randomComplex(n, g, 0.1), randomComplex(n, g, 100.0),
+                     wavyAero(randomComplex(n, g), randomComplex(n, g), randomComplex(n, g)), 1.1e-3, 0.03);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Normalization> norms(3);
+  norms[1].index = 3;
+  norms[1].value = 0.7;
+  norms[2].index = 1;
+  norms[2].active = 2;
+  norms[2].scale = 2.0;
+  for (const auto& norm : norms) {
+    FlutterSystem sys(dm, Eigen::Vector3d(300.0, 20.0, 0.2), 2, 0.01, norm);
+    for (int trial = 0; trial < 3; ++trial) {
+      Eigen::VectorXcd q = randomComplex(n, g).col(0);
+      Eigen::VectorXd x = sys.pack(q, Eigen::Vector3d(250.0 + 10 * trial, 31.0, -0.07));
+      Eigen::VectorXd c(x.size()), rhs(x.size());
+      for (int i = 0; i < x.size(); ++i) {
+        c(i) = u(g);
+        rhs(i) = u(g);
+      }
+      ASSERT_TRUE(sys.factor(x));
+      EXPECT_FALSE(sys.manifold().denseFallback());
+      Eigen::VectorXd sol;
+      ASSERT_TRUE(sys.solve(c, rhs, sol));
+      const Eigen::VectorXd ref = denseAugmentedSolve(sys, x, c, rhs);
+      EXPECT_LT((sol - ref).norm(), 1e-10 * ref.norm()) << "normalization " << norm.index << " trial " << trial;
+      // One factorization serves any row c.
+      c(2 * n + 1) += 1.0;
+      ASSERT_TRUE(sys.solve(c, rhs, sol));
+      const Eigen::VectorXd ref2 = denseAugmentedSolve(sys, x, c, rhs);
+      EXPECT_LT((sol - ref2).norm(), 1e-10 * ref2.norm());
+    }
+  }
+  // On a solution of the closed-form model D q = 0: D is singular, the bordered matrix is not.
+  const AnalyticModel am;
+  PkFlutterMatrix pm = am.matrix();
+  auto starts = pkStartPoints(pm, 10.0, 0.0, 1e4);
+  ASSERT_FALSE(starts.empty());
+  auto curves = trackFlutter(pm, {starts[0]}, analyticOptions());
+  ASSERT_FALSE(curves[0].points.empty());
+  const FlutterPoint& p = curves[0].points[curves[0].points.size() / 2];
+  FlutterSystem sys(pm, analyticOptions().scales, curves[0].phaseIndex, 1e-3);
+  const Eigen::VectorXd x = sys.pack(p.q, p.actives);
+  Eigen::MatrixXcd D;
+  pm.value(p.actives, D);
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(D);
+  EXPECT_LT(svd.singularValues()(2), 1e-9 * svd.singularValues()(0));  // singular
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(x.size()), rhs = Eigen::VectorXd::Zero(x.size());
+  c(2 * 3) = 1.0;
+  rhs(x.size() - 1) = 1.0;  // the tangent system
+  ASSERT_TRUE(sys.factor(x));
+  EXPECT_FALSE(sys.manifold().denseFallback());
+  Eigen::VectorXd t;
+  ASSERT_TRUE(sys.solve(c, rhs, t));
+  const Eigen::VectorXd ref = denseAugmentedSolve(sys, x, c, rhs);
+  EXPECT_LT((t - ref).norm(), 1e-10 * ref.norm());
+  Eigen::MatrixXd J;
+  sys.jacobian(x, J);
+  EXPECT_LT((J * t).norm(), 1e-10 * J.norm() * t.norm());  // a tangent
+}
+
 TEST(StartPoints, OneDofClosedForm) {
   // m s^2 + c s + k = 0.
   const double m = 2.0, c = 0.4, k = 50.0;

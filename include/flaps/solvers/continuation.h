@@ -13,7 +13,12 @@
 //    (a limit point in it is coming) and the second largest is at least 0.1 of it, the
 //    second one is used instead, so the augmented matrix stays well conditioned.
 //  - Predictor x_p = x + h t; corrector: Newton on [F(x); x_ipc - x_p,ipc] = 0 with the
-//    exact Jacobian the problem supplies. A corrected point is accepted when
+//    exact Jacobian the problem supplies, as chord iterations: the factorization made for
+//    the tangent at x serves the corrector of the next step until Newton contracts slowly
+//    (a step more than a quarter of the one before), when the Jacobian is refactored at the
+//    current iterate; a corrector that fails on the reused factorization is repeated once
+//    with a fresh one before the step is shortened. So a smooth stretch of curve costs
+//    about one factorization per accepted step (the tangent's). A corrected point is accepted when
 //    |F| <= ferr and the last Newton step |dx| <= abserr + relerr |x|; the corrector is
 //    abandoned when the residual or the step grows, when the corrected point lies farther
 //    than maxCorrection*h from the prediction (which would mean jumping to another
@@ -53,6 +58,22 @@ class ContinuationProblem {
   virtual void residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) = 0;
   // DF(x), n x (n+1).
   virtual void jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& jac) = 0;
+
+  // The linear algebra of the corrector and the tangent, on the augmented matrix
+  // A = [DF; c^T]. factor(x) freezes DF at x; solve(c, rhs, sol) solves A sol = rhs with the
+  // frozen DF and any row c, so that one factorization serves the tangent at a point and the
+  // chord iterations of the next step, whose row c differs. Both return false when A is
+  // (numerically) singular. The default forms jacobian() densely and factors A by partial
+  // pivoting (refactored only when c changes); problems with structure override both
+  // (FlutterSystem: one complex bordered LU, flutter.h).
+  virtual bool factor(const Eigen::VectorXd& x);
+  virtual bool solve(const Eigen::VectorXd& c, const Eigen::VectorXd& rhs, Eigen::VectorXd& sol);
+
+ private:
+  Eigen::MatrixXd frozen_;          // DF at the last factor() point
+  Eigen::VectorXd luRow_;           // the row c of lu_
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  bool luValid_ = false, luSingular_ = false;
 };
 
 struct ContinuationBound {
@@ -127,9 +148,11 @@ ContinuationResult trace(ContinuationProblem& problem, const Eigen::VectorXd& x0
 
 // Newton's method on [F(x); c^T x - d] = 0 from x (overwritten). Returns true on
 // convergence under the options' tolerances; iterations and Jacobian count are added.
+// With reuse, the problem's current factorization (made at a nearby point) serves the
+// first chord iterations; otherwise the Jacobian is factored at x first.
 bool correctOnHyperplane(ContinuationProblem& problem, Eigen::VectorXd& x, const Eigen::VectorXd& c,
                          double d, const ContinuationOptions& options, int* iterations = nullptr,
-                         int* jacobians = nullptr);
+                         int* jacobians = nullptr, bool reuse = false);
 
 // The unit tangent at x bordered with row c (so that c . t > 0), from the Jacobian jac.
 // Returns false when the bordered matrix is singular.

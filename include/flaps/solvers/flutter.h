@@ -11,6 +11,30 @@
 // The Jacobian is exact: with D = Dr + i Di, q = qr + i qi,
 //   d Re(Dq)/d qr = Dr, d Re(Dq)/d qi = -Di, d Im(Dq)/d qr = Di, d Im(Dq)/d qi = Dr,
 //   d(Dq)/d a_j = (dD/da_j) q  (from the DynamicMatrix), d(q^*q)/d[qr; qi] = 2 [qr; qi].
+//
+// Linear algebra of the corrector and tangent (FlutterManifold::factor/solve). The real
+// (2n+3) x (2n+3) augmented Jacobian is never formed. Its first 2n rows are e (D y + G z),
+// y the complex step in q, z the real step in a/c and G = [c_j (dD/da_j) q] (n x m complex,
+// each column a matrix-vector product, DynamicMatrix::valueAndColumns); every other row is
+// real-linear, Re(v^* y) + h^T z (normalisation: v = 2q or e_i; phase: v = i e_k; the
+// continuation row c: v = c_r + i c_i, h = c_a). D is singular at every solution (D q = 0),
+// so it is not factored alone but bordered:
+//     B = [ D    b ]     (n+1) x (n+1) complex, one zgetrf per factorization,
+//         [ w^*  0 ]
+// with w = beta q / |q| and b = beta u, u the left null vector of D estimated at the
+// previous factorization (D^* u = 0 there: the first n entries of B^-* e_(n+1)); at the
+// first factorization u is the largest column of G, whose component along the left null
+// vector is what makes the flutter equations solvable in z. beta = |D|_F / sqrt(n) gives the
+// border the size of D's columns. For a simple eigenvalue (null space of D one-dimensional,
+// spanned by q) B is nonsingular when w^* q != 0 and b is not in range(D), i.e. u^* b != 0;
+// w = q and b = u maximize both, so the smallest singular value of B stays of the order of
+// the second smallest of D however close D is to singular: B is as well conditioned as the
+// problem itself. With B factored, [y; mu] = B^-1 [rho/e - G z; sigma] for any complex sigma,
+// and the real unknowns (z, Re sigma, Im sigma) follow from mu = 0 (2 real equations) and
+// the real rows: an (m+2) x (m+2) real system whose columns B^-1 [G; 0] and B^-1 e_(n+1) are
+// solved once per factorization. A solve is then one complex triangular solve plus O(n m)
+// work, for any row c. If B itself is numerically singular (rcond < 1e-13, a badly chosen
+// border) the factorization falls back to the dense real Jacobian (documented fallback).
 #pragma once
 
 #include <complex>
@@ -35,6 +59,13 @@ class DynamicMatrix {
   virtual void evaluate(const Eigen::VectorXd& actives, Eigen::MatrixXcd& D,
                         std::vector<Eigen::MatrixXcd>& dD) = 0;
   virtual std::unique_ptr<DynamicMatrix> clone() const = 0;
+  // D alone (residuals). The default calls evaluate() and drops the derivatives.
+  virtual void value(const Eigen::VectorXd& actives, Eigen::MatrixXcd& D);
+  // D and the derivative columns G(:, j) = (dD/da_j) q (n x number of actives). The default
+  // multiplies evaluate()'s dD by q; PkFlutterMatrix and StabMatrix form G by matrix-vector
+  // products through the matrices of D, never forming dD/da_j.
+  virtual void valueAndColumns(const Eigen::VectorXd& actives, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
+                               Eigen::MatrixXcd& G);
 };
 
 // The normalization of q (7.2 uses q^* q = 1). norm{gc=i, val=p} (7.6) holds
@@ -71,6 +102,14 @@ class FlutterManifold {
   Eigen::VectorXd actives(const Eigen::VectorXd& x) const;
   const Eigen::VectorXd& scales() const { return scales_; }
 
+  // The bordered complex factorization of the Jacobian at x (see the top of this file).
+  bool factor(const Eigen::VectorXd& x);
+  // Solves [J; rows] sol = rhs with J frozen at the last factor() point; rows has
+  // unknowns() - equations() rows (one, c^T, for curves). False when singular.
+  bool solve(const Eigen::MatrixXd& rows, const Eigen::VectorXd& rhs, Eigen::VectorXd& sol);
+  // Whether the last factor() fell back to the dense real Jacobian.
+  bool denseFallback() const { return dense_; }
+
  private:
   // D depends on the actives only; Newton evaluates the residual and then the Jacobian at
   // the same point, so the last evaluation is reused when the actives are bit-identical.
@@ -85,7 +124,21 @@ class FlutterManifold {
   Eigen::MatrixXcd D_;
   std::vector<Eigen::MatrixXcd> dD_;
   Eigen::VectorXd last_;
-  bool have_ = false;
+  bool have_ = false;     // D_ is at last_
+  bool haveDd_ = false;   // dD_ too
+  bool denseFactor(const Eigen::VectorXd& x);
+  // The factorization (complex bordered, or dense real in the fallback).
+  Eigen::MatrixXcd B_, Z_, G_;     // B's LU; B^-1 [-G 0; 0 1] columns; G (scaled by c_j)
+  std::vector<int> ipiv_;
+  Eigen::MatrixXcd V_;             // v of the normalisation and phase rows (n x 2)
+  Eigen::MatrixXd H_;              // their h (2 x m)
+  Eigen::VectorXcd u_;             // left null vector estimate: the next border b
+  Eigen::VectorXcd y0_;
+  bool dense_ = false;
+  Eigen::MatrixXd Jd_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> luD_;
+  Eigen::MatrixXd luRows_;
+  bool luValid_ = false;
 };
 
 // The three-active flutter equation as a continuation problem.
@@ -97,6 +150,12 @@ class FlutterSystem : public ContinuationProblem {
   int dimension() const override { return manifold_.unknowns(); }
   void residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) override { manifold_.residual(x, f); }
   void jacobian(const Eigen::VectorXd& x, Eigen::MatrixXd& jac) override { manifold_.jacobian(x, jac); }
+  bool factor(const Eigen::VectorXd& x) override { return manifold_.factor(x); }
+  bool solve(const Eigen::VectorXd& c, const Eigen::VectorXd& rhs, Eigen::VectorXd& sol) override {
+    row_ = c.transpose();
+    return manifold_.solve(row_, rhs, sol);
+  }
+  FlutterManifold& manifold() { return manifold_; }
 
   int order() const { return manifold_.order(); }
   // Packing between (q, actives) and x.
@@ -108,6 +167,7 @@ class FlutterSystem : public ContinuationProblem {
 
  private:
   FlutterManifold manifold_;
+  Eigen::MatrixXd row_;
 };
 
 // Aerodynamic matrix Q(p), p = rfr + i rfi, with its partial derivatives in rfr and rfi.
@@ -129,6 +189,9 @@ class PkFlutterMatrix : public DynamicMatrix {
   void evaluate(const Eigen::VectorXd& actives, Eigen::MatrixXcd& D,
                 std::vector<Eigen::MatrixXcd>& dD) override;
   std::unique_ptr<DynamicMatrix> clone() const override;
+  void value(const Eigen::VectorXd& actives, Eigen::MatrixXcd& D) override;
+  void valueAndColumns(const Eigen::VectorXd& actives, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
+                       Eigen::MatrixXcd& G) override;
 
   // D(s) at a fixed vtas and its derivatives in sigma and omega (for start points).
   void characteristic(double vtas, std::complex<double> s, Eigen::MatrixXcd& D, Eigen::MatrixXcd& dDdsigma,
