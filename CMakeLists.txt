@@ -66,11 +66,14 @@ flaps_library(database DEPS flaps_core)
 flaps_library(parameterizations DEPS flaps_parameters flaps_database flaps_solvers)
 flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${SUNDIALS_NVECSERIAL}
               ${UMFPACK_LIB} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
+# Eigenproblems, reductions and nodal-model matrices (eigen, modes, gyro, reduce);
+# Spectra (header-only, Debian libspectra-dev) provides the Lanczos iteration.
+flaps_library(structures DEPS flaps_core flaps_database ${LAPACK_LIBRARIES} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
 flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)
 flaps_library(visualization DEPS flaps_core flaps_formats PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB PkgConfig::OSMESA assimp::assimp)
 flaps_library(solutions DEPS flaps_database flaps_formats)
 flaps_library(commands DEPS flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
-              flaps_solvers flaps_formats flaps_visualization)
+              flaps_solvers flaps_formats flaps_visualization flaps_structures)
 
 file(GLOB driver_srcs CONFIGURE_DEPENDS src/driver/*.cpp)
 add_executable(apex ${driver_srcs})

@@ -5,14 +5,18 @@
 #include "commands/alge.h"
 #include "commands/amv.h"
 #include "commands/catalog.h"
+#include "commands/eigen.h"
 #include "commands/export.h"
 #include "commands/extract.h"
+#include "commands/gyro.h"
 #include "commands/import.h"
 #include "commands/merge.h"
+#include "commands/modes.h"
 #include "commands/output.h"
 #include "commands/param.h"
 #include "commands/print.h"
 #include "commands/purge.h"
+#include "commands/reduce.h"
 #include "commands/rename.h"
 #include "commands/restore.h"
 #include "commands/save.h"
@@ -28,14 +32,18 @@ void registerAllCommands(Registry& registry) {
   registry.add(std::make_unique<AlgeCommand>());
   registry.add(std::make_unique<AmvCommand>());
   registry.add(std::make_unique<CatalogCommand>());
+  registry.add(std::make_unique<EigenCommand>());
   registry.add(std::make_unique<ExportCommand>());
   registry.add(std::make_unique<ExtractCommand>());
+  registry.add(std::make_unique<GyroCommand>());
   registry.add(std::make_unique<ImportCommand>());
   registry.add(std::make_unique<MergeCommand>());
+  registry.add(std::make_unique<ModesCommand>());
   registry.add(std::make_unique<OutputCommand>());
   registry.add(std::make_unique<ParamCommand>());
   registry.add(std::make_unique<PrintCommand>());
   registry.add(std::make_unique<PurgeCommand>());
+  registry.add(std::make_unique<ReduceCommand>());
   registry.add(std::make_unique<RenameCommand>());
   registry.add(std::make_unique<RestoreCommand>());
   registry.add(std::make_unique<SaveCommand>());

@@ -1,0 +1,36 @@
+// Model reduction (manual 3.1.1 eqs. 3.2-3.7; appendix H.2.1 eqs. H.4-H.14).
+//
+// Both reductions return the basis T (n x m, rows in the model's freedom order)
+// and the reduced K^ = T' K T, M^ = T' M T.
+// - Guyan (static condensation applied to the mass): T = [I; -Kee^-1 Ker] on the
+//   retained (r) and eliminated (e) freedoms; K^ equals the exact static
+//   condensation Krr - Kre Kee^-1 Ker.
+// - Craig-Bampton: the boundary (b) freedoms stay physical, the interior (i) ones
+//   become `nmodes` fixed-interface modes Phi_ik of (Kii, Mii) plus the constraint
+//   modes Phi_ib = -Kii^-1 Kib: T = [Phi_ik Phi_ib; 0 I], coordinates ordered
+//   (modal, boundary). K^ is block diagonal: diag(Lambda, Guyan K of the boundary).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flaps/structures/eigen.h"
+
+namespace flaps::structures {
+
+struct Reduction {
+  Eigen::MatrixXd T;
+  Eigen::MatrixXd K, M;
+  Eigen::VectorXd interiorLambda;  // Craig-Bampton: fixed-interface eigenvalues
+};
+
+// `kept`: 0-based indices of the retained (Guyan) or boundary (Craig-Bampton)
+// freedoms, in the order the reduced coordinates take. Errors: indices out of
+// range or repeated, an eliminated/interior stiffness that is singular (the
+// retained set does not support the model).
+Reduction guyan(const SpMat& K, const SpMat& M, const std::vector<Eigen::Index>& kept,
+                const std::string& stifName = "stiffness");
+Reduction craigBampton(const SpMat& K, const SpMat& M, const std::vector<Eigen::Index>& boundary, int nmodes,
+                       const std::string& stifName = "stiffness", const std::string& massName = "mass");
+
+}  // namespace flaps::structures

@@ -1,0 +1,248 @@
+// eigen: see eigen.h and docs/eigen.md.
+#include "commands/eigen.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "commands/nodal_inputs.h"
+#include "flaps/core/error.h"
+#include "flaps/structures/eigen.h"
+
+namespace flaps::commands {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+
+namespace {
+
+// Hz to (rad/s)^2 keeping the sign (a negative shift lies below zero).
+double lambdaOfHz(double f) { return (f < 0 ? -1 : 1) * std::pow(2 * M_PI * f, 2); }
+
+std::string g(double v, int prec = 8) {
+  std::ostringstream s;
+  s << std::setprecision(prec) << v;
+  return s.str();
+}
+
+struct Outputs {
+  std::optional<std::string> set;
+  std::string modes, freqs, gm, gk, roots, loads;
+};
+
+Outputs outputs(lang::OptionReader& opts) {
+  Outputs o;
+  o.set = opts.getString("set");
+  o.modes = withSet(opts.getString("o", "modes"), o.set);
+  o.freqs = withSet(opts.getString("freqs", "freqs"), o.set);
+  o.gm = withSet(opts.getString("gm", "gm"), o.set);
+  o.gk = withSet(opts.getString("gk", "gk"), o.set);
+  o.roots = withSet(opts.getString("roots", "roots"), o.set);
+  o.loads = withSet(opts.getString("loads", "loads"), o.set);
+  return o;
+}
+
+void put(Context& ctx, const std::string& id, db::ObjectPtr obj) {
+  *ctx.out << "  " << id << ": " << obj->describe() << '\n';
+  ctx.database.put(db::MatrixId::parse(id), std::move(obj));
+}
+
+// The freedoms of set=N (when stored) must match the matrices.
+void checkFreedoms(const std::optional<std::string>& set, Index n, const std::string& kId, Context& ctx, const SourceLoc& loc) {
+  if (!set) return;
+  const auto found = ctx.database.select(db::MatrixId::parse("freedoms,set=" + *set, loc));
+  if (found.empty()) return;
+  auto f = std::dynamic_pointer_cast<const db::Freedoms>(found.front().object);
+  if (f && Index(f->freedoms.size()) != n)
+    throw Error("eigen: the stiffness '" + kId + "' has " + std::to_string(n) + " freedoms but freedoms,set=" + *set + " lists " +
+                    std::to_string(f->freedoms.size()) + ": the matrices do not belong to this nodal set",
+                loc);
+}
+
+void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
+  structures::VibrationOptions vo;
+  vo.stifName = "stiffness '" + K.id + "'";
+  vo.massName = "mass '" + M.id + "'";
+  vo.nmodes = int(opts.getInt("nmodes", 10));
+  const auto band = opts.getRealList("freq");
+  if (!band.empty()) {
+    if (band.size() != 2 || !(band[1] > band[0]) || band[0] < 0)
+      throw Error("eigen: freq=(fmin, fmax) needs two frequencies in Hz, 0 <= fmin < fmax", opts.call().loc);
+    vo.bandLow = band[0] > 0 ? lambdaOfHz(band[0]) : -1e-300;
+    vo.bandHigh = lambdaOfHz(band[1]);
+    // The dense solver takes the band literally: include rigid-body round-off at fmin = 0.
+    if (band[0] == 0) vo.bandLow = -1e-6 * vo.bandHigh;
+  }
+  if (const lang::Option* s = opts.find("shift")) {
+    if (!s->value) lang::fail(*s, "eigen: shift= needs a frequency in Hz (negative below zero)");
+    vo.shift = lambdaOfHz(lang::toReal(*s->value));
+  }
+  vo.sturmCheck = opts.getFlag("sturm");
+  const int nrbm = int(opts.getInt("nrbm", -1));
+  std::string method = opts.getString("method", "auto");
+  const Index n = K.rows();
+  if (method == "auto") method = (n > 1000 && (K.sparse || M.sparse || n > 3000)) ? "sparse" : "dense";
+  if (method != "dense" && method != "sparse")
+    throw Error("eigen: method=" + method + ": use dense, sparse or auto", opts.call().loc);
+  if (band.empty() && (vo.nmodes < 1 || vo.nmodes > n))
+    throw Error("eigen: nmodes=" + std::to_string(vo.nmodes) + " must be 1 to " + std::to_string(n), opts.call().loc);
+  structures::VibrationResult r = method == "dense" ? structures::vibrationDense(K.asDense(), M.asDense(), vo)
+                                                    : structures::vibrationSparse(K.asSparse(), M.asSparse(), vo);
+  const Index m = r.lambda.size();
+  // Rigid-body modes: the caller says how many; their eigenvalues must be zero to
+  // the accuracy of the solution and are then set to exactly zero (like stab's nrbm).
+  if (nrbm >= 0) {
+    if (nrbm > m) throw Error("eigen: nrbm=" + std::to_string(nrbm) + " but only " + std::to_string(m) + " modes computed", opts.call().loc);
+    const double ref = m > nrbm ? std::fabs(r.lambda(nrbm)) : 1.0;
+    for (int j = 0; j < nrbm; ++j)
+      if (std::fabs(r.lambda(j)) > 1e-6 * ref)
+        throw Error("eigen: nrbm=" + std::to_string(nrbm) + " but mode " + std::to_string(j + 1) + " has frequency " +
+                        g(std::sqrt(std::fabs(r.lambda(j))) / (2 * M_PI), 6) + " Hz, not a rigid-body mode",
+                    opts.call().loc);
+    if (m > nrbm && std::fabs(r.lambda(nrbm)) <= 1e-6 * (m > nrbm + 1 ? std::fabs(r.lambda(nrbm + 1)) : 1.0))
+      throw Error("eigen: nrbm=" + std::to_string(nrbm) + " but mode " + std::to_string(nrbm + 1) + " is also at zero frequency",
+                  opts.call().loc);
+    for (int j = 0; j < nrbm; ++j) r.lambda(j) = 0;
+  }
+  opts.rejectUnused();
+
+  MatrixXd gm, gk;
+  if (K.sparse || M.sparse || method == "sparse") {
+    gm = structures::project(M.asSparse(), r.phi);
+    gk = structures::project(K.asSparse(), r.phi);
+  } else {
+    gm = structures::project(M.dense, r.phi);
+    gk = structures::project(K.dense, r.phi);
+  }
+  for (int j = 0; j < std::max(nrbm, 0); ++j) {
+    gk.row(j).setZero();
+    gk.col(j).setZero();
+  }
+  Eigen::VectorXd freqs(m);
+  auto& os = *ctx.out;
+  os << "eigen: " << m << " vibration modes of " << K.id << " (" << n << " freedoms), " << r.method;
+  if (method == "sparse") os << ", shift " << g(r.shift, 6) << " (rad/s)^2, " << r.operations << " solves";
+  if (r.sturmCount >= 0) os << ", Sturm count " << r.sturmCount;
+  os << '\n';
+  os << "  mode   freq (Hz)          omega (rad/s)      eigenvalue         gen. mass      gen. stiffness\n";
+  for (Index j = 0; j < m; ++j) {
+    const double w = std::sqrt(std::max(r.lambda(j), 0.0));
+    freqs(j) = w / (2 * M_PI);
+    char line[200];
+    std::snprintf(line, sizeof line, "  %4ld   %-17.10g  %-17.10g  %-17.10g  %-13.6g  %-13.6g\n", long(j + 1), freqs(j), w,
+                  r.lambda(j), gm(j, j), gk(j, j));
+    os << line;
+  }
+  if (m == 0) os << "  (no modes in the band)\n";
+  put(ctx, out.modes, std::make_shared<db::Matrix>(r.phi));
+  put(ctx, out.freqs, std::make_shared<db::Matrix>(MatrixXd(freqs)));
+  put(ctx, out.gm, std::make_shared<db::Matrix>(gm));
+  put(ctx, out.gk, std::make_shared<db::Matrix>(gk));
+}
+
+void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealInput>& V, const std::optional<RealInput>& G,
+               lang::OptionReader& opts, const Outputs& out, Context& ctx) {
+  const int nmodes = int(opts.getInt("nmodes", int(K.rows())));
+  opts.rejectUnused();
+  const Index n = K.rows();
+  for (const auto* x : {&V, &G})
+    if (*x && ((*x)->rows() != n || (*x)->cols() != n))
+      throw Error("eigen: '" + (*x)->id + "' is " + std::to_string((*x)->rows()) + " by " + std::to_string((*x)->cols()) +
+                      " but the stiffness '" + K.id + "' is " + std::to_string(n) + " by " + std::to_string(n),
+                  opts.call().loc);
+  if (n > 3000) throw Error("eigen: the quadratic eigenproblem is solved dense; reduce the " + std::to_string(n) +
+                                "-freedom model to modal coordinates first (gyro{modal}, eigen)", opts.call().loc);
+  MatrixXd C = MatrixXd::Zero(n, n);
+  if (V) C += V->asDense();
+  if (G) C += G->asDense();
+  const auto r = structures::quadraticDense(M.asDense().cast<std::complex<double>>(), C.cast<std::complex<double>>(),
+                                            K.asDense().cast<std::complex<double>>(), false, "mass '" + M.id + "'");
+  const Index m = std::min<Index>(r.s.size(), nmodes);
+  auto& os = *ctx.out;
+  os << "eigen: " << m << " roots of s^2 M + s (" << (V ? "V" : "") << (V && G ? " + " : "") << (G ? "G" : "")
+     << ") + K, " << n << " coordinates, QZ (zggev) on the linearized pencil\n";
+  os << "  root   Re s (1/s)         Im s (rad/s)       freq (Hz)          damping ratio\n";
+  Eigen::VectorXd freqs(m);
+  Eigen::VectorXcd roots(m);
+  for (Index j = 0; j < m; ++j) {
+    roots(j) = r.s(j);
+    freqs(j) = r.s(j).imag() / (2 * M_PI);
+    const double zeta = std::abs(r.s(j)) > 0 ? -r.s(j).real() / std::abs(r.s(j)) : 0;
+    char line[200];
+    std::snprintf(line, sizeof line, "  %4ld   %-17.10g  %-17.10g  %-17.10g  %-13.6g\n", long(j + 1), r.s(j).real(),
+                  r.s(j).imag(), freqs(j), zeta);
+    os << line;
+  }
+  put(ctx, out.modes, std::make_shared<db::Matrix>(Eigen::MatrixXcd(r.q.leftCols(m))));
+  put(ctx, out.freqs, std::make_shared<db::Matrix>(MatrixXd(freqs)));
+  put(ctx, out.roots, std::make_shared<db::Matrix>(Eigen::MatrixXcd(roots)));
+}
+
+void buckling(const RealInput& K, const RealInput& Kg, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
+  const int nmodes = int(opts.getInt("nmodes", 10));
+  opts.rejectUnused();
+  if (Kg.rows() != K.rows() || Kg.cols() != K.cols())
+    throw Error("eigen: the geometric stiffness '" + Kg.id + "' is " + std::to_string(Kg.rows()) + " by " +
+                    std::to_string(Kg.cols()) + " but the stiffness '" + K.id + "' is " + std::to_string(K.rows()) + " by " +
+                    std::to_string(K.cols()),
+                opts.call().loc);
+  const auto r = structures::bucklingDense(K.asDense(), Kg.asDense(), nmodes, "stiffness '" + K.id + "'",
+                                           "geometric stiffness '" + Kg.id + "'");
+  auto& os = *ctx.out;
+  os << "eigen: " << r.lambda.size() << " buckling load factors of (K + lambda Kg) phi = 0, K = " << K.id << ", Kg = " << Kg.id
+     << '\n';
+  for (Index j = 0; j < r.lambda.size(); ++j) os << "  " << std::setw(4) << j + 1 << "   " << g(r.lambda(j), 10) << '\n';
+  put(ctx, out.modes, std::make_shared<db::Matrix>(r.phi));
+  put(ctx, out.loads, std::make_shared<db::Matrix>(MatrixXd(r.lambda)));
+}
+
+}  // namespace
+
+std::vector<lang::OptionInfo> EigenCommand::options() const {
+  return {{"stif", "stiffness matrix K (dense or sparse)"},
+          {"mass", "mass matrix M (dense or sparse)"},
+          {"vdamp", "viscous damping V: solve the quadratic s^2 M + s (V + G) + K"},
+          {"gyro", "gyroscopic matrix G: solve the quadratic s^2 M + s (V + G) + K"},
+          {"geom", "geometric (differential) stiffness Kg: buckling (K + lambda Kg) phi = 0"},
+          {"nmodes", "number of modes (lowest first; default 10)"},
+          {"freq", "frequency band (fmin, fmax) in Hz instead of nmodes"},
+          {"shift", "sparse: shift in Hz of the factorization K - sigma M (negative: below zero; default -0.1)"},
+          {"method", "dense (LAPACK), sparse (shift-invert Lanczos) or auto (default)"},
+          {"sturm", "sparse: verify by a Sturm count that no mode below the highest was missed"},
+          {"nrbm", "number of rigid-body modes: checked at zero frequency and set to exactly zero"},
+          {"set", "nodal set N: output ids get ',set=N'; freedoms,set=N must match the matrices"},
+          {"o", "name of the modes matrix (default modes)"},
+          {"freqs", "name of the frequencies vector in Hz (default freqs)"},
+          {"gm", "name of the generalized mass Phi' M Phi (default gm)"},
+          {"gk", "name of the generalized stiffness Phi' K Phi (default gk)"},
+          {"roots", "quadratic: name of the complex roots s (default roots)"},
+          {"loads", "buckling: name of the load factors (default loads)"}};
+}
+
+void EigenCommand::run(const lang::CommandCall& call, Context& ctx) {
+  lang::OptionReader opts(call, options());
+  try {
+    const RealInput K = *realInput(opts, "eigen", "stif", "stiffness", ctx, true);
+    const auto geom = realInput(opts, "eigen", "geom", "geometric stiffness", ctx, false);
+    const auto M = realInput(opts, "eigen", "mass", "mass", ctx, !geom);
+    const auto V = realInput(opts, "eigen", "vdamp", "viscous damping", ctx, false);
+    const auto G = realInput(opts, "eigen", "gyro", "gyroscopic", ctx, false);
+    const Outputs out = outputs(opts);
+    checkFreedoms(out.set, K.rows(), K.id, ctx, call.loc);
+    if (geom) {
+      if (M || V || G) throw Error("eigen: geom= (buckling) takes stif= and geom= only", call.loc);
+      buckling(K, *geom, opts, out, ctx);
+    } else if (V || G) {
+      quadratic(K, *M, V, G, opts, out, ctx);
+    } else {
+      vibration(K, *M, opts, out, ctx);
+    }
+  } catch (Error& e) {
+    // Engine errors carry no location: they belong to this command.
+    if (!e.where().known()) throw Error("eigen: " + std::string(e.what()), call.loc);
+    throw;
+  }
+}
+
+}  // namespace flaps::commands
