@@ -2,6 +2,7 @@
 #include "flaps/structures/eigen.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -220,12 +221,17 @@ int sturmCount(const SpMat& K, const SpMat& M, double sigma) {
 }
 
 VibrationResult vibrationSparse(const SpMat& K, const SpMat& M, const VibrationOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  auto t0 = Clock::now();
   checkPair(K, M, opt.stifName, opt.massName);
   checkSymmetric(K, opt.stifName);
   checkSymmetric(M, opt.massName);
   checkMassDefinite(M, opt.massName);
   const Index n = K.rows();
   VibrationResult r;
+  r.checkSeconds = seconds(t0);
+  t0 = Clock::now();
   r.method = "sparse shift-invert Lanczos";
   r.factorizations = 1;
 
@@ -273,6 +279,8 @@ VibrationResult vibrationSparse(const SpMat& K, const SpMat& M, const VibrationO
   }
   if (nev >= n) throw Error("asked for " + std::to_string(nev) + " modes of a " + std::to_string(n) +
                             "-freedom model: the sparse solver finds at most n-1 (use method=dense)");
+  r.factorSeconds = seconds(t0);
+  t0 = Clock::now();
   const Index ncv = std::min<Index>(n, std::max<Index>(2 * nev + 1, nev + 20));
   ShiftInvertOp op(f);
   MassOp bop(M);
@@ -288,6 +296,7 @@ VibrationResult vibrationSparse(const SpMat& K, const SpMat& M, const VibrationO
   r.operations = op.count;
   r.shift = sigma;
   finish(K, M, r, opt.massName);
+  r.lanczosSeconds = seconds(t0);
   if (hasBand(opt)) {
     // Round-off at the band edges: keep what the Sturm count says is inside.
     std::vector<Index> keep;

@@ -51,6 +51,8 @@ struct VibrationResult {
   int operations = 0;      // shift-inverted products (sparse)
   double shift = 0;        // the shift used (sparse)
   int sturmCount = -1;     // eigenvalues below the band top / above-N probe, when counted
+  // Wall-clock seconds of the phases (sparse): input checks, factorizations, Lanczos.
+  double checkSeconds = 0, factorSeconds = 0, lanczosSeconds = 0;
 };
 
 // Errors (flaps::Error) name the matrix: non-symmetric, not positive definite
