@@ -60,6 +60,27 @@ void checkFreedoms(const std::optional<std::string>& set, Index n, const std::st
                 loc);
 }
 
+// Phi' A Phi of every matrix the pattern selects (e.g. the aerodynamic matrices
+// genforce,rfi=... of alge4), stored under a new name with the same attributes.
+void reduceMatrices(const lang::Value& pattern, std::string newName, const MatrixXd& phi, Context& ctx) {
+  const auto found = ctx.database.fetch(lang::text(pattern), pattern.loc, true);
+  const Eigen::MatrixXcd pc = phi.cast<std::complex<double>>();
+  *ctx.out << "eigen: " << found.size() << " matri" << (found.size() == 1 ? "x" : "ces") << " reduced to the " << phi.cols()
+           << " modes\n";
+  for (const auto& e : found) {
+    auto m = std::dynamic_pointer_cast<const db::Matrix>(e.object);
+    if (!m) lang::fail(pattern, "eigen: reduce: '" + e.id.str() + "' is a " + e.object->kind() + ", not a dense matrix");
+    if (m->rows() != phi.rows() || m->cols() != phi.rows())
+      lang::fail(pattern, "eigen: reduce: '" + e.id.str() + "' is " + std::to_string(m->rows()) + " by " + std::to_string(m->cols()) +
+                              " but the modes have " + std::to_string(phi.rows()) + " rows");
+    db::MatrixId id(newName.empty() ? e.id.name() + "_modal" : newName);
+    for (const auto& a : e.id.attributes()) id.setAttribute(a.name, a.value);
+    db::ObjectPtr obj = m->isComplex() ? std::make_shared<db::Matrix>(Eigen::MatrixXcd(pc.transpose() * m->complex() * pc))
+                                       : std::make_shared<db::Matrix>(MatrixXd(phi.transpose() * m->real() * phi));
+    put(ctx, id.str(), obj);
+  }
+}
+
 void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
   structures::VibrationOptions vo;
   vo.stifName = "stiffness '" + K.id + "'";
@@ -80,6 +101,8 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   }
   vo.sturmCheck = opts.getFlag("sturm");
   const int nrbm = int(opts.getInt("nrbm", -1));
+  const lang::Option* reduceOpt = opts.find("reduce");
+  if (reduceOpt && !reduceOpt->value) lang::fail(*reduceOpt, "eigen: reduce= needs the name of the matrices to reduce (e.g. genforce)");
   std::string method = opts.getString("method", "auto");
   const Index n = K.rows();
   if (method == "auto") method = (n > 1000 && (K.sparse || M.sparse || n > 3000)) ? "sparse" : "dense";
@@ -139,6 +162,7 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   put(ctx, out.freqs, std::make_shared<db::Matrix>(MatrixXd(freqs)));
   put(ctx, out.gm, std::make_shared<db::Matrix>(gm));
   put(ctx, out.gk, std::make_shared<db::Matrix>(gk));
+  if (reduceOpt) reduceMatrices(*reduceOpt->value, opts.getString("oreduce", ""), r.phi, ctx);
 }
 
 void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealInput>& V, const std::optional<RealInput>& G,
@@ -211,6 +235,8 @@ std::vector<lang::OptionInfo> EigenCommand::options() const {
           {"method", "dense (LAPACK), sparse (shift-invert Lanczos) or auto (default)"},
           {"sturm", "sparse: verify by a Sturm count that no mode below the highest was missed"},
           {"nrbm", "number of rigid-body modes: checked at zero frequency and set to exactly zero"},
+          {"reduce", "matrices to reduce to the modes, Phi' A Phi (e.g. reduce=genforce: every genforce,...)"},
+          {"oreduce", "name of the reduced matrices, attributes kept (default <name>_modal)"},
           {"set", "nodal set N: output ids get ',set=N'; freedoms,set=N must match the matrices"},
           {"o", "name of the modes matrix (default modes)"},
           {"freqs", "name of the frequencies vector in Hz (default freqs)"},

@@ -1,5 +1,7 @@
 #include "commands/nodal_inputs.h"
 
+#include <cmath>
+
 #include "flaps/core/error.h"
 
 namespace flaps::commands {
@@ -62,6 +64,52 @@ db::Entry pickEntry(lang::OptionReader& opts, const std::string& command, const 
   return ctx.database.fetchOne(name, loc);
 }
 
+int64_t integral(double v, const std::string& command, const std::string& what, const std::string& id) {
+  if (!std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 9e15)
+    throw Error(command + ": " + what + " in '" + id + "' must be integers, not " + std::to_string(v));
+  return static_cast<int64_t>(v);
+}
+
+// A deck may give nodes as a matrix (node x y z [cs]) and freedoms as (node component), as amv takes them.
+std::shared_ptr<const db::Nodes> nodesFrom(const db::Entry& e, const std::string& command) {
+  if (auto n = std::dynamic_pointer_cast<const db::Nodes>(e.object)) return n;
+  auto m = std::dynamic_pointer_cast<const db::Matrix>(e.object);
+  if (!m || m->isComplex() || (m->cols() != 4 && m->cols() != 5))
+    throw Error(command + ": '" + e.id.str() + "' is a " + e.object->describe() +
+                ", not nodes (a nodes object or a real matrix: node x y z [coordinate system])");
+  auto out = std::make_shared<db::Nodes>();
+  const Eigen::MatrixXd& a = m->real();
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    db::Node p;
+    p.number = integral(a(i, 0), command, "node numbers", e.id.str());
+    p.x = a(i, 1);
+    p.y = a(i, 2);
+    p.z = a(i, 3);
+    if (a.cols() == 5) p.coordSystem = integral(a(i, 4), command, "coordinate systems", e.id.str());
+    out->nodes.push_back(p);
+  }
+  return out;
+}
+
+std::shared_ptr<const db::Freedoms> freedomsFrom(const db::Entry& e, const std::string& command) {
+  if (auto f = std::dynamic_pointer_cast<const db::Freedoms>(e.object)) return f;
+  auto m = std::dynamic_pointer_cast<const db::Matrix>(e.object);
+  if (!m || m->isComplex() || m->cols() != 2)
+    throw Error(command + ": '" + e.id.str() + "' is a " + e.object->describe() +
+                ", not freedoms (a freedoms object or a real matrix: node component)");
+  auto out = std::make_shared<db::Freedoms>();
+  for (Eigen::Index i = 0; i < m->rows(); ++i) {
+    db::Freedom f;
+    f.node = integral(m->real()(i, 0), command, "freedoms", e.id.str());
+    f.dof = int(integral(m->real()(i, 1), command, "freedoms", e.id.str()));
+    if (f.dof < 1 || f.dof > 6)
+      throw Error(command + ": row " + std::to_string(i + 1) + " of '" + e.id.str() + "' has component " + std::to_string(f.dof) +
+                  " (1-6: tx ty tz rx ry rz)");
+    out->freedoms.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 NodalSet nodalSet(lang::OptionReader& opts, const std::string& command, Context& ctx, bool needNodes) {
@@ -70,13 +118,11 @@ NodalSet nodalSet(lang::OptionReader& opts, const std::string& command, Context&
   bool found = false;
   db::Entry n = pickEntry(opts, command, "nodes", "nodes", set, ctx, needNodes, found);
   if (found) {
-    out.nodes = std::dynamic_pointer_cast<const db::Nodes>(n.object);
-    if (!out.nodes) throw Error(command + ": '" + n.id.str() + "' is a " + n.object->kind() + ", not nodes", opts.call().loc);
+    out.nodes = nodesFrom(n, command);
     out.nodesId = n.id;
   }
   db::Entry f = pickEntry(opts, command, "freedoms", "freedoms", set, ctx, true, found);
-  out.freedoms = std::dynamic_pointer_cast<const db::Freedoms>(f.object);
-  if (!out.freedoms) throw Error(command + ": '" + f.id.str() + "' is a " + f.object->kind() + ", not freedoms", opts.call().loc);
+  out.freedoms = freedomsFrom(f, command);
   out.freedomsId = f.id;
   db::Entry c = pickEntry(opts, command, "coordsys", "coordsys", set, ctx, false, found);
   if (found) {
