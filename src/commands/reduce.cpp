@@ -28,7 +28,7 @@ std::vector<lang::OptionInfo> ReduceCommand::options() const {
           {"o", "name of the basis T, n by m (default T)"},
           {"ostif", "name of T' K T (default kr)"},
           {"omass", "name of T' M T (default mr)"},
-          {"ofreedoms", "name of the retained freedoms (default freedoms,reduced)"}};
+          {"ofreedoms", "name of the retained freedoms (default freedoms,reduced=1)"}};
 }
 
 namespace {
@@ -99,7 +99,7 @@ void ReduceCommand::run(const lang::CommandCall& call, Context& ctx) {
     const std::vector<Index> kept = retained(opts, *ns.freedoms, ns.freedomsId.str());
     const int nmodes = int(opts.getInt("nmodes", method == "cb" ? 10 : 0));
     const std::string oT = opts.getString("o", "T"), oK = opts.getString("ostif", "kr"), oM = opts.getString("omass", "mr");
-    const std::string oF = opts.getString("ofreedoms", "freedoms,reduced");
+    const std::string oF = opts.getString("ofreedoms", "freedoms,reduced=1");
     opts.rejectUnused();
     const std::string kName = "stiffness '" + K.id + "'";
     const structures::Reduction r = method == "guyan"
