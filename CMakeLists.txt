@@ -92,6 +92,9 @@ flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${S
 if(FLAPS_OPENBLAS)
   target_compile_definitions(flaps_solvers PRIVATE FLAPS_OPENBLAS=1)
 endif()
+# Eigenproblems, reductions and nodal-model matrices (eigen, modes, gyro, reduce);
+# Spectra (header-only, Debian libspectra-dev) provides the Lanczos iteration.
+flaps_library(structures DEPS flaps_core flaps_database ${LAPACK_LIBRARIES} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
 flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)
 flaps_library(visualization DEPS flaps_core flaps_formats PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB PkgConfig::OSMESA assimp::assimp)
 flaps_library(solutions DEPS flaps_database flaps_formats)
@@ -99,7 +102,7 @@ flaps_library(solutions DEPS flaps_database flaps_formats)
 flaps_library(study DEPS flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
               flaps_solvers flaps_formats)
 flaps_library(commands DEPS flaps_study flaps_solutions flaps_language flaps_database flaps_parameters flaps_parameterizations
-              flaps_solvers flaps_formats flaps_visualization)
+              flaps_solvers flaps_formats flaps_visualization flaps_structures)
 
 file(GLOB driver_srcs CONFIGURE_DEPENDS src/driver/*.cpp)
 add_executable(apex ${driver_srcs})
