@@ -63,7 +63,7 @@ flaps_library(core DEPS Threads::Threads)
 flaps_library(parameters DEPS flaps_core)
 flaps_library(language DEPS flaps_core flaps_parameters)
 flaps_library(database DEPS flaps_core)
-flaps_library(parameterizations DEPS flaps_parameters flaps_database flaps_solvers)
+flaps_library(parameterizations DEPS flaps_parameters flaps_database flaps_solvers flaps_formats ${CMAKE_DL_LIBS})
 flaps_library(solvers DEPS flaps_core ${LAPACK_LIBRARIES} ${SUNDIALS_CVODES} ${SUNDIALS_NVECSERIAL}
               ${UMFPACK_LIB} ${CHOLMOD_LIB} ${SSCONFIG_LIB})
 flaps_library(formats DEPS flaps_core PkgConfig::MATIO ZLIB::ZLIB)

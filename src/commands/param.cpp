@@ -1,5 +1,6 @@
 // param: see param.h and docs/param.md.
 #include "commands/param.h"
+#include "commands/param_user.h"
 
 #include <algorithm>
 #include <map>
@@ -425,10 +426,12 @@ std::vector<lang::OptionInfo> ParamCommand::options() const {
           {"gc", "same as bmfgc (10.15.4 example)"},
           {"mass", "generalized mass matrix for bmfgc"},
           {"sdgc", "structural damping of coordinates: sdgc=(j,k){d-definition}"},
-          {"plot", "ESA plot files of selected elements against one parameter"}};
+          {"plot", "ESA plot files of selected elements against one parameter"},
+          {"code", "user-written subroutine (6.4, appendix B): see param_user.h"}};
 }
 
 void ParamCommand::run(const lang::CommandCall& call, Context& ctx) {
+  if (isUserSubroutineParam(call)) return runUserSubroutineParam(call, ctx);
   if (!ctx.parameters) throw Error("param: the job has no parameter table");
   auto& table = *ctx.parameters;
   lang::OptionReader opts(call, options());

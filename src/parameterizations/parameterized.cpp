@@ -7,6 +7,7 @@
 
 #include "flaps/core/error.h"
 #include "flaps/parameterizations/element_ops.h"
+#include "flaps/parameterizations/user_subroutine.h"
 #include "flaps/parameters/table.h"
 
 namespace flaps::parameterizations {
@@ -598,6 +599,9 @@ bool ParameterizedMatrix::print(std::ostream& out, const db::PrintSettings&) con
   return true;
 }
 
-void registerParameterizedKinds() { db::registerKind("parammatrix", &ParameterizedMatrix::read); }
+void registerParameterizedKinds() {
+  db::registerKind("parammatrix", &ParameterizedMatrix::read);
+  registerUserSubroutineKind();
+}
 
 }  // namespace flaps::parameterizations

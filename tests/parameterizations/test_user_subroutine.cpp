@@ -1,0 +1,412 @@
+// User-written subroutines (manual 6.4, appendix B): compiled at run time with gfortran/g++,
+// loaded with dlopen and evaluated as parameterized matrices.
+//  - the same control law as Fortran (central differences), C++ (AD) and an element equation:
+//    values equal, derivatives against the element equation's exact AD and against central
+//    differences of the values (1e-7), the Fortran route's error measured;
+//  - the appendix-B routines: parval/getpar units, setpar, fetch (the offset idiom), matvij,
+//    denom2-4 (poles, a vanishing denominator), STOP;
+//  - the savefile round trip (the source travels with the recipe);
+//  - mistakes reported at the user's lines: compile errors mapped to the deck, wrong
+//    signatures, undeclared routines, appendix-B argument conventions.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "flaps/core/error.h"
+#include "flaps/core/xdr.h"
+#include "flaps/formats/esa.h"
+#include "flaps/parameterizations/parameterized.h"
+#include "flaps/parameterizations/user_subroutine.h"
+#include "flaps/parameters/table.h"
+
+using namespace flaps;
+using namespace flaps::parameterizations;
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+using parameters::ParameterTable;
+using cplx = std::complex<double>;
+
+namespace {
+
+bool haveCompilers() {
+  return std::system("gfortran --version > /dev/null 2>&1") == 0 && std::system("g++ --version > /dev/null 2>&1") == 0;
+}
+#define NEED_COMPILERS() \
+  if (!haveCompilers()) GTEST_SKIP() << "gfortran or g++ missing"
+
+UserSource fortran(const std::string& name, const std::string& text, int firstLine = 10) {
+  UserSource s;
+  s.language = UserLanguage::Fortran;
+  s.text = text;
+  s.origin.name = name;
+  s.origin.file = "deck.ax";
+  s.origin.firstLine = firstLine;
+  s.origin.dataBlock = true;
+  return s;
+}
+UserSource cpp(const std::string& name, const std::string& text, int firstLine = 10) {
+  UserSource s = fortran(name, text, firstLine);
+  s.language = UserLanguage::Cpp;
+  return s;
+}
+
+// The law of demo/typsec_usr.ax on a 2 by 2 stiffness: K(2,2) + g 2 wa^2 s / (s^2 + 2 z wa s + wa^2).
+const char* kLawF =
+    "c     the law\n"
+    "      subroutine law(nr, nc, a)\n"
+    "      integer nr, nc\n"
+    "      complex a(nr, nc)\n"
+    "      complex s, denom3\n"
+    "      real g\n"
+    "      s = cmplx(parval('sigma'), parval('freq'))\n"
+    "      g = getpar('g')\n"
+    "      a(2,2) = a(2,2) + g*2.0*8882.64*s/denom3(1.0, 56.5487, 8882.64, s)\n"
+    "      a(1,2) = a(1,2) + g*getpar('vtas')*1.0d-3\n"
+    "      end\n";
+const char* kLawC =
+    "void law(int nr, int nc, Ad* a) {\n"
+    "  Ad s = parval(\"s\");\n"
+    "  Ad g = getpar(\"g\");\n"
+    "  a[1 + nr * 1] += g * 2.0 * 8882.64 * s / denom3(1.0, 56.5487, 8882.64, s);\n"
+    "  a[0 + nr * 1] += g * getpar(\"vtas\") * 1e-3;\n"
+    "}\n";
+const char* kLawE = "[] + g*2*8882.64*s/(s*s + 56.5487*s + 8882.64)";
+const char* kLawE12 = "[] + g*vtas*1e-3";
+
+ParameterTable lawTable() {
+  ParameterTable t;
+  t.define("g(Feedback Gain)[0:3] = 1");
+  t.define("vtas[0:400]");
+  t.define("freq[1:20]");
+  t.setActive({"vtas", "freq", "growth", "g"});
+  return t;
+}
+
+void setPoint(ParameterTable& t, const std::vector<double>& x) {
+  const auto& a = t.actives();
+  for (size_t j = 0; j < a.size(); ++j) t.setInternalValue(a[j], x[j]);
+  t.evaluate({"s", "sigma", "freq", "g", "vtas"});
+}
+
+std::shared_ptr<ParameterizedMatrix> stiffness() {
+  MatrixXd k(2, 2);
+  k << 4.0943668300032607, 0, 0, 5527.3952205044015;
+  return std::make_shared<ParameterizedMatrix>(ParameterizedMatrix::constant(k.cast<cplx>(), false));
+}
+
+std::shared_ptr<UserSubroutineMatrix> make(const UserSource& src, ParameterTable& t,
+                                           std::optional<bool> datatype = std::nullopt,
+                                           ParameterizedPtr nominal = stiffness(), Eigen::Index extra = 0) {
+  auto m = std::make_shared<UserSubroutineMatrix>(src, nominal, nominal ? nominal->rows() + extra : 3,
+                                                  nominal ? nominal->cols() + extra : 3, datatype, "K");
+  m->prepare(t, [](const std::string&) -> ParameterizedPtr { return nullptr; });
+  return m;
+}
+
+ParameterizedMatrix elementLaw() {
+  ParameterizedMatrix e = *stiffness();
+  e.setComplex(true);
+  e.addElementEquation({2, 2, parameters::Equation::parse(kLawE)});
+  e.addElementEquation({1, 2, parameters::Equation::parse(kLawE12)});
+  return e;
+}
+
+double relDiff(const MatrixXcd& a, const MatrixXcd& b) { return (a - b).norm() / std::max(1e-300, b.norm()); }
+
+TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
+  NEED_COMPILERS();
+  ParameterTable t = lawTable();
+  auto f = make(fortran("law", kLawF), t);
+  auto c = make(cpp("law", kLawC), t);
+  const ParameterizedMatrix e = elementLaw();
+  EXPECT_TRUE(f->isComplex());
+  for (const auto& dep : {"g", "sigma", "freq", "vtas"})
+    EXPECT_NE(std::find(f->dependsOn().begin(), f->dependsOn().end(), dep), f->dependsOn().end()) << dep;
+  double worstFortran = 0.0;
+  // A start (vtas 0), a point near the crossing and a decaying one; vtas internal in/s, freq rad/s.
+  for (const auto& x : std::vector<std::vector<double>>{{0.0, 40.0, 0.0, 1.0}, {3400.0, 55.0, 0.01, 0.5},
+                                                        {6000.0, 80.0, -0.2, 2.0}}) {
+    setPoint(t, x);
+    ActiveDerivatives rf = f->evaluate(t), rc = c->evaluate(t), re = e.evaluate(t);
+    EXPECT_LT(relDiff(rf.value, re.value), 1e-14);
+    EXPECT_LT(relDiff(rc.value, re.value), 1e-14);
+    ASSERT_EQ(rf.dActive.size(), 4u);
+    for (size_t j = 0; j < 4; ++j) {
+      const double scale = std::max(re.dActive[j].norm(), 1e-12);
+      EXPECT_LT((rc.dActive[j] - re.dActive[j]).norm(), 1e-13 * scale + 1e-16) << "C++ d/d" << t.actives()[j];
+      const double err = (rf.dActive[j] - re.dActive[j]).norm() / scale;
+      EXPECT_LT(err, 1e-7) << "Fortran d/d" << t.actives()[j] << "\n" << rf.dActive[j] << "\nexact\n" << re.dActive[j];
+      if (re.dActive[j].norm() > 0) worstFortran = std::max(worstFortran, err);
+      // Independent of either: central differences of the values.
+      std::vector<double> a = x, b = x;
+      const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+      a[j] += h;
+      b[j] -= h;
+      setPoint(t, a);
+      MatrixXcd va = f->evaluate(t).value;
+      setPoint(t, b);
+      MatrixXcd vb = f->evaluate(t).value;
+      setPoint(t, x);
+      const MatrixXcd fd = (va - vb) / (2 * h);
+      EXPECT_LT((fd - rc.dActive[j]).norm(), 1e-7 * (1.0 + fd.norm())) << "d/d" << t.actives()[j];
+    }
+  }
+  std::cout << "Fortran central-difference derivatives: worst relative error against exact AD " << worstFortran
+            << '\n';
+}
+
+TEST(UserSubroutine, EvaluateAtValuesAndRealDatatype) {
+  NEED_COMPILERS();
+  ParameterTable t = lawTable();
+  auto f = make(fortran("law", kLawF), t);
+  const ParameterizedMatrix e = elementLaw();
+  ParameterValues v{{"s", cplx(-1.0, 60.0)}, {"sigma", -1.0 / (2 * M_PI)}, {"freq", 60.0 / (2 * M_PI)}, {"g", 2.0}};
+  EXPECT_LT(relDiff(f->evaluateAt(v, t), e.evaluateAt(v, t)), 1e-14);
+  // datatype=real keeps the real part.
+  auto r = make(fortran("law", kLawF), t, false);
+  EXPECT_FALSE(r->isComplex());
+  MatrixXcd x = r->evaluateAt(v, t);
+  EXPECT_EQ(x.imag().norm(), 0.0);
+  EXPECT_LT(relDiff(x, e.evaluateAt(v, t).real().cast<cplx>()), 1e-14);
+  // A real declaration gives a real matrix; extra rows and columns are zeros on entry.
+  auto m = make(fortran("grow",
+                        "      subroutine grow(nr, a)\n"
+                        "      integer nr\n"
+                        "      real a(nr,*)\n"
+                        "      a(3,3) = getpar('g') + a(1,1)\n"
+                        "      a(3,1) = nr\n"
+                        "      end\n"),
+                t, std::nullopt, stiffness(), 1);
+  EXPECT_FALSE(m->isComplex());
+  ASSERT_EQ(m->rows(), 3);
+  MatrixXcd y = m->evaluateAt(ParameterValues{{"g", 0.25}}, t);
+  EXPECT_DOUBLE_EQ(y(2, 2).real(), 0.25 + 4.0943668300032607);
+  EXPECT_DOUBLE_EQ(y(2, 0).real(), 3.0);
+  EXPECT_DOUBLE_EQ(y(1, 1).real(), 5527.3952205044015);
+}
+
+TEST(UserSubroutine, SaveRestoreRoundTrip) {
+  NEED_COMPILERS();
+  registerParameterizedKinds();
+  ParameterTable t = lawTable();
+  for (auto src : {fortran("law", kLawF), cpp("law", kLawC)}) {
+    auto m = make(src, t);
+    xdr::Writer w;
+    writeNested(w, *m);
+    xdr::Reader r(w.bytes(), "test");
+    auto back = readNested(r);
+    EXPECT_TRUE(r.atEnd());
+    ASSERT_EQ(back->kind(), "usersub");
+    xdr::Writer w2;
+    writeNested(w2, *back);
+    EXPECT_EQ(w.bytes(), w2.bytes());
+    setPoint(t, {3400.0, 55.0, 0.01, 0.5});
+    ActiveDerivatives a = m->evaluate(t), b = back->evaluate(t);
+    EXPECT_EQ(a.value, b.value);
+    for (size_t j = 0; j < a.dActive.size(); ++j) EXPECT_EQ(a.dActive[j], b.dActive[j]);
+    EXPECT_EQ(back->dependsOn(), m->dependsOn());
+    auto bytes = w.bytes();
+    for (size_t cut : {size_t(1), bytes.size() / 2, bytes.size() - 1}) {
+      xdr::Reader rc(bytes.data(), cut, "cut");
+      EXPECT_THROW(readNested(rc), Error);
+    }
+  }
+}
+
+TEST(UserSubroutine, SetparFetchMatvij) {
+  NEED_COMPILERS();
+  ParameterTable t = lawTable();
+  t.define("c55(Element 2 2) = 0");
+  MatrixXd q(2, 3);
+  q << 1, 2, 3, 4, 5, 6;
+  auto Q = std::make_shared<ParameterizedMatrix>(ParameterizedMatrix::constant(q.cast<cplx>(), false));
+  const char* text =
+      "      subroutine fet(nr, nc, a)\n"
+      "      integer nr, nc, m, n, ip, irr, i, j\n"
+      "      complex a(nr, nc), mij\n"
+      "      real mat(1)\n"
+      "      character*8 dtype\n"
+      "      call fetch('Q', m, n, mat, ip, dtype, 0, irr)\n"
+      "      if (irr .ne. 0) then\n"
+      "         call feterr\n"
+      "         a(1,1) = -1\n"
+      "         return\n"
+      "      endif\n"
+      "      i = 2\n"
+      "      j = 3\n"
+      "      a(1,1) = mat(ip-1+i+m*(j-1))\n"
+      "      a(2,1) = m*10 + n\n"
+      "      if (dtype(1:1) .eq. 'R') a(1,2) = 1\n"
+      "      call matvij('Q', 1, 2, mij)\n"
+      "      a(2,2) = mij\n"
+      "      call setpar(cabs(a(1,1))*2, 'c55')\n"
+      "      end\n";
+  auto m = std::make_shared<UserSubroutineMatrix>(fortran("fet", text), nullptr, 2, 2, std::nullopt, "F");
+  m->prepare(t, [&](const std::string& n) -> ParameterizedPtr { return n == "Q" ? Q : nullptr; });
+  ASSERT_EQ(m->fetched().count("Q"), 1u);
+  MatrixXcd v = m->evaluateAt(ParameterValues{}, t);
+  EXPECT_EQ(v(0, 0), cplx(6.0));   // Q(2,3) through the offset idiom of B.1.1
+  EXPECT_EQ(v(1, 0), cplx(23.0));  // 2 rows, 3 columns
+  EXPECT_EQ(v(0, 1), cplx(1.0));   // dtype 'R'
+  EXPECT_EQ(v(1, 1), cplx(2.0));   // matvij Q(1,2)
+  EXPECT_EQ(t.get("c55").value, cplx(12.0));  // setpar, external units
+  // setpar of a parameter that is not fixed is an error naming it.
+  auto bad = std::make_shared<UserSubroutineMatrix>(
+      fortran("bad", "      subroutine bad(nr, a)\n      integer nr\n      real a(nr,*)\n"
+                     "      call setpar(1.0, 'vtas')\n      end\n"),
+      nullptr, 1, 1, std::nullopt, "B");
+  try {
+    bad->prepare(t, [](const std::string&) -> ParameterizedPtr { return nullptr; });
+    FAIL() << "setpar of an active parameter accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("setpar: parameter 'vtas' is active"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UserSubroutine, CppFetchCarriesDerivatives) {
+  NEED_COMPILERS();
+  ParameterTable t = lawTable();
+  const ParameterizedMatrix e = elementLaw();
+  auto E = std::make_shared<ParameterizedMatrix>(e);
+  auto m = std::make_shared<UserSubroutineMatrix>(
+      cpp("twice", "void twice(int nr, int nc, Ad* a) {\n  Matrix k;\n  if (!fetch(\"E\", k)) throw std::runtime_error(fetchError());\n"
+                   "  for (int j = 1; j <= nc; ++j) for (int i = 1; i <= nr; ++i) a[(i-1) + nr*(j-1)] = 2.0 * k(i, j);\n}\n"),
+      nullptr, 2, 2, true, "T");
+  m->prepare(t, [&](const std::string& n) -> ParameterizedPtr { return n == "E" ? E : nullptr; });
+  setPoint(t, {3400.0, 55.0, 0.01, 0.5});
+  ActiveDerivatives r = m->evaluate(t), x = e.evaluate(t);
+  EXPECT_LT(relDiff(r.value, 2.0 * x.value), 1e-15);
+  for (size_t j = 0; j < 4; ++j) EXPECT_LT((r.dActive[j] - 2.0 * x.dActive[j]).norm(), 1e-15 * (1 + x.dActive[j].norm()));
+}
+
+TEST(UserSubroutine, DenominatorsPolesAndVanishing) {
+  NEED_COMPILERS();
+  namespace fs = std::filesystem;
+  ParameterTable t = lawTable();
+  const char* text =
+      "      subroutine pol(nr, nc, a)\n"
+      "      integer nr, nc\n"
+      "      complex a(nr, nc), s, denom2, denom3, denom4\n"
+      "      s = cmplx(parval('sigma'), parval('freq'))\n"
+      "      a(1,1) = 1/denom2(2.0, 3.0, s)\n"
+      "      a(1,2) = 1/denom3(1.0, 2.0, 101.0, s)\n"
+      "      a(2,1) = 1/denom4(1.0, 0.0, 0.0, -8.0, s)\n"
+      "      end\n";
+  auto m = make(fortran("pol", text), t, std::nullopt, nullptr);
+  // B.1.5: the three polynomials' values.
+  const cplx s(-0.5, 3.0);
+  ParameterValues v{{"sigma", s.real() / (2 * M_PI)}, {"freq", s.imag() / (2 * M_PI)}};
+  MatrixXcd x = m->evaluateAt(v, t);
+  EXPECT_LT(std::abs(x(0, 0) - 1.0 / (2.0 * s + 3.0)), 1e-15);
+  EXPECT_LT(std::abs(x(0, 1) - 1.0 / (s * s + 2.0 * s + 101.0)), 1e-15);
+  EXPECT_LT(std::abs(x(1, 0) - 1.0 / (s * s * s - 8.0)), 1e-15);
+  // Near a root of s^2 + 2 s + 101 (s = -1 + 10i): a warning naming the point.
+  std::ostringstream warn;
+  std::ostream* w = &warn;
+  setUserDiagnostics(&w);
+  m->evaluateAt(ParameterValues{{"sigma", -1.0 / (2 * M_PI)}, {"freq", 10.02 / (2 * M_PI)}}, t);
+  EXPECT_NE(warn.str().find("denominator 2"), std::string::npos) << warn.str();
+  EXPECT_NE(warn.str().find("pole of the control law"), std::string::npos) << warn.str();
+  // At the root itself: an error, not a silent infinity.
+  try {
+    m->evaluateAt(ParameterValues{{"sigma", -1.0 / (2 * M_PI)}, {"freq", 10.0 / (2 * M_PI)}}, t);
+    FAIL() << "a vanishing denominator went unnoticed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vanishes"), std::string::npos) << e.what();
+  }
+  setUserDiagnostics(nullptr);
+  // poles.esa: the roots of each denominator, sigma and freq in Hz.
+  flushPoles();
+  ASSERT_TRUE(fs::exists("poles.esa"));
+  auto curves = formats::readEsa("poles.esa");
+  bool found = false;
+  for (const auto& c : curves)
+    if (c.runid == "pol_denom2")
+      for (int k = 0; k < c.rows(); ++k)
+        found = found || (std::abs(c.values(k, 0) * 2 * M_PI + 1.0) < 1e-12 && std::abs(c.values(k, 1) * 2 * M_PI - 10.0) < 1e-12);
+  EXPECT_TRUE(found);
+}
+
+TEST(UserSubroutine, StopAndExceptionsAreErrors) {
+  NEED_COMPILERS();
+  ParameterTable t = lawTable();
+  auto f = std::make_shared<UserSubroutineMatrix>(
+      fortran("halt", "      subroutine halt(nr, a)\n      integer nr\n      real a(nr,*)\n      stop 'no way'\n      end\n"),
+      nullptr, 1, 1, std::nullopt, "H");
+  EXPECT_THROW(f->prepare(t, [](const std::string&) -> ParameterizedPtr { return nullptr; }), Error);
+  try {
+    f->evaluateAt(ParameterValues{}, t);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("STOP 'no way'"), std::string::npos) << e.what();
+  }
+  auto c = std::make_shared<UserSubroutineMatrix>(
+      cpp("boom", "void boom(int, int, Ad*) { parval(\"nosuch\"); }\n"), nullptr, 1, 1, std::nullopt, "C");
+  try {
+    c->prepare(t, [](const std::string&) -> ParameterizedPtr { return nullptr; });
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter 'nosuch' is not defined"), std::string::npos) << e.what();
+  }
+}
+
+// Mistakes found before or by compiling, at the user's lines (the block starts at deck line 10).
+void expectError(const UserSource& src, const std::string& text, int line) {
+  try {
+    loadUserCode(src);
+    FAIL() << "accepted: " << src.text;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().file, "deck.ax");
+    if (line) EXPECT_EQ(e.where().line, line) << e.formatted();
+  }
+}
+
+TEST(UserSubroutine, AnalysisErrors) {
+  expectError(fortran("x", "      subroutine x(a)\n      real a(1)\n      end\n"), "must be (nr, a) or (nr, nc, a)", 10);
+  expectError(fortran("x", "      subroutine x(nr, m)\n      integer nr\n      end\n"), "the matrix argument m is of type integer", 10);
+  expectError(fortran("x", "      subroutine x(nr, a)\n      integer nr\n      real*4 a(nr,*)\n      end\n"), "single precision", 12);
+  expectError(fortran("x", "      subroutine x(nr, a)\n      integer nr\n      real a(nr,*)\n      call setpar('g', 1.0)\n      end\n"),
+              "setpar takes the value first", 13);
+  expectError(fortran("x", "      subroutine x(nr, a)\n      integer nr\n      complex a(nr,*), s\n      a(1,1) = 1/denom3(1.0,2.0,3.0,s)\n      end\n"),
+              "denom3 returns a complex value", 13);
+  expectError(fortran("x", "      integer i\n"), "no Fortran SUBROUTINE", 10);
+  UserSource e = fortran("x", "      subroutine y(nr, a)\n      integer nr\n      real a(nr,*)\n      end\n");
+  e.entry = "z";
+  expectError(e, "has no subroutine named z (it has y)", 10);
+}
+
+TEST(UserSubroutine, CompileErrorsMappedToDeckLines) {
+  NEED_COMPILERS();
+  // Line 4 of the block (deck line 13) has the syntax error.
+  expectError(fortran("x", "      subroutine x(nr, a)\n      integer nr\n      real a(nr,*)\n      a(1,1) = (2.0 + \n      end\n"),
+              "deck.ax:13:", 13);
+  expectError(cpp("x", "void x(int nr, int nc, Ad* a) {\n  a[0] = undefinedThing;\n}\n"), "deck.ax:11:", 11);
+  expectError(cpp("x", "void x(int nr, double* a) {\n}\n"), "must be defined as void x(int nr, int nc, Ad* a)", 10);
+  expectError(fortran("x", "      subroutine x(nr, a)\n      integer nr\n      real a(nr,*)\n      call nosuch(a)\n      end\n"),
+              "calls nosuch, which is neither in the code nor one of apex's", 10);
+}
+
+TEST(UserSubroutine, MapCompilerOutput) {
+  UserSourceOrigin o;
+  o.name = "usrtf";
+  o.file = "stab12.ax";
+  o.firstLine = 101;
+  const std::string in =
+      "/x/AxTmp1/usersub_ab.f:5:12:\n\n    5 |       a = (\n      |            1\nError: Syntax error at (1)\n";
+  const std::string out = mapCompilerOutput(in, "/x/AxTmp1/usersub_ab.f", o, 0);
+  EXPECT_NE(out.find("stab12.ax:105:12:"), std::string::npos) << out;
+  EXPECT_NE(out.find("  105 |       a = ("), std::string::npos) << out;
+  EXPECT_EQ(out.find("AxTmp1"), std::string::npos) << out;
+}
+
+TEST(UserSubroutine, DetectLanguage) {
+  EXPECT_EQ(detectLanguage("usrtf", "c comment\n      subroutine usrtf(n, t)\n"), UserLanguage::Fortran);
+  EXPECT_EQ(detectLanguage("law", "void law(int nr, int nc, Ad* a) {}\n"), UserLanguage::Cpp);
+  EXPECT_EQ(detectLanguage("law.f", "void"), UserLanguage::Fortran);
+  EXPECT_EQ(detectLanguage("law.cc", "      subroutine x"), UserLanguage::Cpp);
+}
+
+}  // namespace
