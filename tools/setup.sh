@@ -7,7 +7,8 @@ build=${1:-$root/build}
 
 packages=(build-essential cmake pkg-config libeigen3-dev liblapack-dev libblas-dev
           libsuitesparse-dev libsundials-dev libassimp-dev libosmesa6-dev libmatio-dev
-          libcairo2-dev libpng-dev zlib1g-dev libreadline-dev libgtest-dev googletest)
+          libcairo2-dev libpng-dev zlib1g-dev libreadline-dev libgtest-dev googletest
+          gfortran)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -31,6 +31,12 @@ std::vector<lang::OptionInfo> userOptions() {
           {"datatype", "real or complex output (default: the matrix's declaration)"}};
 }
 
+bool isKnown(const std::string& key) {
+  for (const auto& k : userOptions())
+    if (k.name == key) return true;
+  return false;
+}
+
 std::string definitionText(const lang::Option& sub) {
   if (!sub.rawText.empty()) return sub.rawText;
   return sub.key.text + (sub.value ? "=" + lang::text(*sub.value) : std::string());
@@ -152,6 +158,16 @@ void runUserSubroutineParam(const lang::CommandCall& call, Context& ctx) {
     if (o->form == lang::Option::Form::Parameter ||
         (o->form == lang::Option::Form::Keyword && o->value && table.contains(o->key.text))) {
       table.define(parameters::parseParameterDefinition(o->rawText.empty() ? definitionText(*o) : o->rawText, o->loc));
+      opts.markUsed(o);
+    } else if (o->form == lang::Option::Form::Keyword && o->value && o->key.quote == lang::Quote::None &&
+               o->key.options.empty() && !isKnown(o->key.text)) {
+      // A new parameter given a value (`eps = 1`), unless the word looks like a misspelt
+      // option (left for rejectUnused's "did you mean").
+      std::vector<std::string> known;
+      for (const auto& k : userOptions()) known.push_back(k.name);
+      const std::string near = nearestName(o->key.text, known);
+      if (o->key.text.size() > 2 && near.size() > 2) continue;
+      table.define(parameters::parseParameterDefinition(definitionText(*o), o->loc));
       opts.markUsed(o);
     } else if (o->form == lang::Option::Form::Keyword && !o->value) {
       bool isMatrix = false;

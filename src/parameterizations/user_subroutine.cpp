@@ -658,8 +658,8 @@ ActiveDerivatives UserSubroutineMatrix::run(const ParameterTable& table, const P
     out.value = out.value.real().cast<cplx>();
     for (auto& d : out.dActive) d = d.real().cast<cplx>();
   }
-  checkFinite(out, st, entry_, output_);
   checkDenominators(st, entry_, output_);
+  checkFinite(out, st, entry_, output_);
   return out;
 }
 

@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "flaps/core/error.h"
 #include "flaps/core/xdr.h"
@@ -360,7 +362,9 @@ void expectError(const UserSource& src, const std::string& text, int line) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
     EXPECT_EQ(e.where().file, "deck.ax");
-    if (line) EXPECT_EQ(e.where().line, line) << e.formatted();
+    if (line) {
+      EXPECT_EQ(e.where().line, line) << e.formatted();
+    }
   }
 }
 
@@ -410,3 +414,154 @@ TEST(UserSubroutine, DetectLanguage) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------ whole jobs (apex)
+
+namespace apexjob {
+
+namespace fs = std::filesystem;
+
+struct JobRun {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class UserJob : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("flaps_usersub_" + std::to_string(getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  JobRun apex(const std::string& deck) {
+    std::ofstream(dir / "deck.ax") << deck;
+    const std::string cmd = "cd '" + dir.string() + "' && AXROOT='" FLAPS_SOURCE_ROOT "' '" FLAPS_APEX
+                            "' deck.ax > out.txt 2> err.txt";
+    const int rc = std::system(cmd.c_str());
+    JobRun r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = slurp(dir / "out.txt");
+    r.err = slurp(dir / "err.txt");
+    return r;
+  }
+  bool leftovers() {
+    for (auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("AxTmp", 0) == 0 || n.find(".tmp") != std::string::npos) return true;
+    }
+    return false;
+  }
+};
+
+// The typical section's data blocks (mass, stif, genforce) from the demo deck.
+std::string typsecBlocks() {
+  const std::string deck = slurp(fs::path(FLAPS_SOURCE_ROOT) / "demo/typsec_usr.ax");
+  const size_t b = deck.find("typsec_mass {{");
+  return b == std::string::npos ? std::string() : deck.substr(b);
+}
+std::string typsecImports() {
+  std::string s = "import { typsec_mass }\nimport { typsec_stif }\n";
+  for (int k = 0; k <= 24; ++k) s += "import { typsec_gaf" + std::string(k < 10 ? "0" : "") + std::to_string(k) + " }\n";
+  return s + "param { i=genforce, o=gaf }\n";
+}
+
+TEST_F(UserJob, CrashInUserCodeEndsTheJobAndKeepsSavefiles) {
+  NEED_COMPILERS();
+  const std::string deck =
+      "import { km }\n"
+      "save { o = keep.sf }\n"
+      "param { o = Z, size = (2, 2), code = crash }\n"
+      "print { km }\n"
+      "end\n"
+      "km {{\n%%MatrixMarket matrix array real general\n% mid: km\n1 1\n2.5\n}}\n"
+      "crash {{\n"
+      "void crash(int, int, Ad* a) {\n"
+      "  volatile double* p = nullptr;\n"
+      "  a[0] = *p;\n"
+      "}\n"
+      "}}\n";
+  JobRun r = apex(deck);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("user subroutine crash (data block \"crash\", deck.ax line 13) crashed while evaluating matrix Z"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("SIGSEGV"), std::string::npos) << r.err;
+  EXPECT_FALSE(leftovers());
+  // The savefile written before is intact.
+  JobRun back = apex("restore { keep.sf }\nprint { km }\nend\n");
+  EXPECT_EQ(back.status, 0) << back.err;
+  EXPECT_NE(back.out.find("2.5"), std::string::npos) << back.out;
+}
+
+TEST_F(UserJob, CompileErrorNamesTheDeckLine) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "param { o = Z, size = 2, code = bad }\nend\n"
+      "bad {{\n"
+      "      subroutine bad(nr, a)\n"
+      "      integer nr\n"
+      "      real a(nr, *)\n"
+      "      a(1,1) = (1.0 +\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("deck.ax:7:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not compile; gfortran says"), std::string::npos) << r.err;
+  EXPECT_FALSE(leftovers());
+}
+
+// stab12's trouble (7.8.1) on the typical section: a law term whose denominator has a root on
+// mode 2's open-loop curve at 150 knots (s = -4.0272 + 53.7399i rad/s, from a stab run with
+// target{vtas=150}). The closed-loop curve runs into the pole; the job must say so, with the
+// airspeed where it happens, and poles.esa must hold the root.
+TEST_F(UserJob, ControlLawPoleOnTheCurveIsReportedWhereItHappens) {
+  NEED_COMPILERS();
+  const std::string blocks = typsecBlocks();
+  ASSERT_FALSE(blocks.empty());
+  JobRun r = apex(typsecImports() +
+               "param { i=stif, o=Stifp, code=polelaw, eps = 1, psig = -4.027167981, pfrq = 53.73991296 }\n"
+               "stab { id=cl, mass=mass, stif=Stifp, gaf=gaf, active=(vtas, freq, growth), alt=0,\n"
+               "       vtas[0:400], freq[1:20], print=nogc }\n"
+               "end\n"
+               "polelaw {{\n"
+               "      subroutine polelaw(nr, nc, a)\n"
+               "      integer nr, nc\n"
+               "      complex a(nr, nc), s, denom3\n"
+               "      real sp, wp\n"
+               "      sp = getpar('psig')\n"
+               "      wp = getpar('pfrq')\n"
+               "      s = cmplx(parval('sigma'), parval('freq'))\n"
+               "      a(2,2) = a(2,2) + getpar('eps')*s*s/denom3(1.0, -2*sp, sp*sp + wp*wp, s)\n"
+               "      end\n"
+               "}}\n" +
+               blocks);
+  EXPECT_EQ(r.status, 0) << r.err;
+  const std::string key = "warning: user subroutine polelaw (matrix Stifp): denominator 1";
+  size_t at = r.err.find(key);
+  ASSERT_NE(at, std::string::npos) << r.err;
+  // The airspeed of the first report: near the 150 knots where the open-loop curve meets the pole.
+  const size_t v = r.err.find("vtas = ", at);
+  ASSERT_NE(v, std::string::npos);
+  const double vtas = std::atof(r.err.c_str() + v + 7);
+  EXPECT_GT(vtas, 140.0) << r.err;
+  EXPECT_LT(vtas, 175.0) << r.err;
+  auto curves = formats::readEsa((dir / "poles.esa").string());
+  bool found = false;
+  for (const auto& c : curves)
+    for (int k = 0; k < c.rows(); ++k)
+      found = found || (std::abs(c.values(k, 0) * 2 * M_PI + 4.027167981) < 1e-6 &&
+                        std::abs(c.values(k, 1) * 2 * M_PI - 53.73991296) < 1e-6);
+  EXPECT_TRUE(found) << slurp(dir / "poles.esa");
+}
+
+}  // namespace apexjob
