@@ -773,7 +773,9 @@ std::shared_ptr<LoadedCode> loadUserCode(const UserSource& src) {
     if (run(dir, "gcc -fPIC -O2 -std=gnu11 " + inc + " -c " + quoted(stem + "_support.c") + " -o " + quoted(stem + "_support.o"),
             stem + ".log", out) != 0)
       throw Error("user subroutine: the appendix-B support code does not compile (an installation problem):\n" + out);
-    if (run(dir, "gfortran -shared -o " + quoted(so) + " " + quoted(stem + ".o") + " " + quoted(stem + "_support.o"),
+    // -Bsymbolic: the STOP and run-time error hooks above must win over libgfortran's, which
+    // apex itself may have loaded (LAPACK).
+    if (run(dir, "gfortran -shared -Wl,-Bsymbolic -o " + quoted(so) + " " + quoted(stem + ".o") + " " + quoted(stem + "_support.o"),
             stem + ".log", out) != 0)
       throw Error("user subroutine " + sig.entry + " (" + where(o) + ") does not link:\n" + out, locate(o, lines, sig.line));
   } else {

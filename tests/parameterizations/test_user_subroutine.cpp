@@ -520,6 +520,23 @@ TEST_F(UserJob, CompileErrorNamesTheDeckLine) {
   EXPECT_FALSE(leftovers());
 }
 
+// apex links libgfortran itself (LAPACK): STOP must still end only the command.
+TEST_F(UserJob, StopInFortranIsAnErrorNotAnExit) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "param { o = Z, size = 2, code = halt }\nend\n"
+      "halt {{\n"
+      "      subroutine halt(nr, a)\n"
+      "      integer nr\n"
+      "      real a(nr, *)\n"
+      "      stop 'no way'\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("the subroutine executed STOP 'no way'"), std::string::npos) << r.err;
+  EXPECT_FALSE(leftovers());
+}
+
 // stab12's trouble (7.8.1) on the typical section: a law term whose denominator has a root on
 // mode 2's open-loop curve at 150 knots (s = -4.0272 + 53.7399i rad/s, from a stab run with
 // target{vtas=150}). The closed-loop curve runs into the pole; the job must say so, with the
