@@ -83,6 +83,54 @@ void checkV5Frame(const std::string& path, const std::string& b) {
   }
 }
 
+// Level 4 MAT-files (what libmatio falls back to when there is no v5 or v7.3 header): records
+// of five int32 (MOPT = 1000 M + 100 O + 10 P + T, mrows, ncols, imagf, namlen), the name, then
+// mrows*ncols values (twice when imagf). The counts are checked against the bytes left before
+// libmatio sees the file: it allocates and clears what a header announces, so a 28-byte file
+// claiming a 2 GB name took minutes (found by fuzz_matfile).
+void checkV4Frame(const std::string& path, const std::string& b) {
+  if (b.size() >= 10 && (b.compare(0, 10, "MATLAB 7.3") == 0 || b.compare(0, 10, "MATLAB 5.0") == 0)) return;
+  if (b.size() >= 128 && (b.compare(126, 2, "IM") == 0 || b.compare(126, 2, "MI") == 0)) return;
+  if (b.size() >= 520 && b.compare(512, 8, "\x89HDF\r\n\x1a\n") == 0) return;
+  auto i32 = [&](size_t at, bool big) {
+    uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) {
+      const uint32_t byte = static_cast<unsigned char>(b[at + size_t(k)]);
+      v |= big ? byte << (8 * (3 - k)) : byte << (8 * k);
+    }
+    return static_cast<int32_t>(v);
+  };
+  const size_t valueBytes[6] = {8, 4, 4, 2, 2, 1};
+  size_t off = 0;
+  int index = 0;
+  while (off < b.size()) {
+    ++index;
+    const std::string rec = "variable " + std::to_string(index) + " (byte " + std::to_string(off) + ")";
+    auto fail = [&](const std::string& what) {
+      throw Error(path + ": " + rec + ": " + what, SourceLoc{path, 0, 0, {}, rec});
+    };
+    if (b.size() - off < 20) fail("not a MAT-file (no v5 or v7.3 header, and too short for a level 4 header)");
+    bool ok = false;
+    int32_t h[5] = {};
+    for (bool big : {false, true}) {
+      for (int k = 0; k < 5; ++k) h[k] = i32(off + 4 * size_t(k), big);
+      const int32_t t = h[0];
+      if (t >= 0 && t < 5000 && (t / 100) % 10 == 0 && (t / 10) % 10 <= 5 && t % 10 <= 2 && h[1] >= 0 && h[2] >= 0 &&
+          (h[3] == 0 || h[3] == 1) && h[4] >= 1) {
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) fail("not a MAT-file (no v5 or v7.3 header, and no valid level 4 header)");
+    const uint64_t left = b.size() - off - 20;
+    const uint64_t data = uint64_t(h[1]) * uint64_t(h[2]) * (h[3] ? 2 : 1) * valueBytes[(h[0] / 10) % 10];
+    if (uint64_t(h[4]) > left || data > left - uint64_t(h[4]))
+      fail("the level 4 header announces a " + std::to_string(h[4]) + "-byte name and " + std::to_string(data) +
+           " bytes of data, but " + std::to_string(left) + " bytes follow");
+    off += 20 + size_t(h[4]) + size_t(data);
+  }
+}
+
 }  // namespace
 
 bool looksLikeMatFile(std::string_view b) {
@@ -98,7 +146,9 @@ bool looksLikeMatFile(std::string_view b) {
 
 std::vector<NamedMatrix> readMatFile(const std::string& path, const ReadLimits& limits) {
   initMatio();
-  checkV5Frame(path, detail::readWholeFile(path));
+  const std::string bytes = detail::readWholeFile(path);
+  checkV5Frame(path, bytes);
+  checkV4Frame(path, bytes);
   std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw Error(path + ": not a readable MAT-file", SourceLoc{path, 0, 0, {}, "file header"});
   std::vector<NamedMatrix> out;

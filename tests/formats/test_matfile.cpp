@@ -139,3 +139,41 @@ TEST(MatFile, DamagedFilesGiveErrors) {
     }
   }
 }
+
+namespace {
+std::string v4Record(int32_t mopt, int32_t rows, int32_t cols, const std::string& name, const std::vector<double>& v) {
+  std::string b;
+  auto put = [&](int32_t x) { b.append(reinterpret_cast<const char*>(&x), 4); };  // little-endian host
+  put(mopt); put(rows); put(cols); put(0); put(int32_t(name.size() + 1));
+  b += name;
+  b += '\0';
+  b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+  return b;
+}
+}  // namespace
+
+TEST(MatFile, LevelFourFilesAreCheckedBeforeLibmatio) {
+  // A valid level 4 file reads.
+  std::string path = tempPath("v4.mat");
+  writeText(path, v4Record(0, 2, 1, "A", {1.5, -2.0}));
+  auto ms = readMatFile(path);
+  ASSERT_EQ(ms.size(), 1u);
+  EXPECT_EQ(ms[0].name, "A");
+  EXPECT_EQ(ms[0].toComplexDense()(1, 0), -2.0);
+  // fuzz_matfile's timeout: 28 bytes whose level 4 header announces a ~1.9 GB name; libmatio
+  // allocated and cleared it. Now an error naming the counts, at once.
+  const unsigned char fuzz[28] = {0x0a, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+                                  0, 0, 'r', 'r', 'r', 'r', 'r', 'r', 'r', 'r', 'r', 0};
+  writeText(path, std::string(reinterpret_cast<const char*>(fuzz), sizeof fuzz));
+  try {
+    readMatFile(path);
+    FAIL() << "no error";
+  } catch (const flaps::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes follow"), std::string::npos) << e.what();
+  }
+  // Data running past the end, and a second record's garbage header.
+  writeText(path, v4Record(0, 3, 1, "A", {1.5, -2.0}));
+  EXPECT_THROW(readMatFile(path), flaps::Error);
+  writeText(path, v4Record(0, 2, 1, "A", {1.5, -2.0}) + std::string(24, '\x7f'));
+  EXPECT_THROW(readMatFile(path), flaps::Error);
+}
