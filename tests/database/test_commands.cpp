@@ -109,10 +109,11 @@ TEST(PrintCommand, WideMatricesGoToMatrixMarket) {
   std::string text = job.run(print, "small");
   EXPECT_NE(text.find("small 100 by 5 Real {"), std::string::npos);
   EXPECT_NE(text.find("  100)   1.000000e+02  1.001000e+02"), std::string::npos) << text.substr(0, 400);
-  // (100,20) at pagewidth 130: Matrix Market, with the id in "% mid:".
+  // (100,20) at pagewidth 130: Matrix Market, with the id in "% mid:", in a file whose name
+  // a shell takes unquoted.
   text = job.run(print, "big");  // found through the automatic ellipsis
-  EXPECT_NE(text.find("written to big,rfi=0.02.mm"), std::string::npos) << text;
-  auto back = formats::readMatrixMarket("big,rfi=0.02.mm");
+  EXPECT_NE(text.find("written to big_rfi_0.02.mm"), std::string::npos) << text;
+  auto back = formats::readMatrixMarket("big_rfi_0.02.mm");
   EXPECT_EQ(back.name, "big,rfi=0.02");
   EXPECT_EQ(std::get<formats::RealDense>(back.data), numbered(100, 20, 1));
   // With pagewidth 500 it prints.
