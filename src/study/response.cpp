@@ -6,7 +6,14 @@
 #include <limits>
 #include <sstream>
 
-#include <Eigen/LU>
+// LAPACK (OpenBLAS here) LU: faster than Eigen's for the orders of modal models.
+extern "C" {
+void zgetrf_(const int* m, const int* n, std::complex<double>* a, const int* lda, int* ipiv, int* info);
+void zgetrs_(const char* trans, const int* n, const int* nrhs, const std::complex<double>* a, const int* lda,
+             const int* ipiv, std::complex<double>* b, const int* ldb, int* info, std::size_t);
+void zgecon_(const char* norm, const int* n, const std::complex<double>* a, const int* lda, const double* anorm,
+             double* rcond, std::complex<double>* work, double* rwork, int* info, std::size_t);
+}
 
 namespace flaps::study {
 
@@ -26,6 +33,37 @@ MatrixXcd block(const MatrixXcd& m, const std::vector<int>& rows, const std::vec
     for (size_t j = 0; j < cols.size(); ++j) b(i, j) = m(rows[i], cols[j]);
   return b;
 }
+
+// LU with partial pivoting (zgetrf) and the reciprocal condition number in
+// the 1-norm (zgecon); an exactly singular pivot gives rcond = 0.
+struct DenseLU {
+  MatrixXcd lu;
+  std::vector<int> piv;
+  double rcond = 0.0;
+
+  explicit DenseLU(MatrixXcd a) : lu(std::move(a)), piv(lu.rows()) {
+    const int n = static_cast<int>(lu.rows());
+    if (n == 0) {
+      rcond = 1.0;
+      return;
+    }
+    const double anorm = lu.cwiseAbs().colwise().sum().maxCoeff();
+    int info = 0;
+    zgetrf_(&n, &n, lu.data(), &n, piv.data(), &info);
+    if (info != 0) return;
+    std::vector<std::complex<double>> work(2 * n);
+    std::vector<double> rwork(2 * n);
+    zgecon_("1", &n, lu.data(), &n, &anorm, &rcond, work.data(), rwork.data(), &info, 1);
+    if (info != 0) rcond = 0.0;
+  }
+  MatrixXcd solve(MatrixXcd b) const {
+    const int n = static_cast<int>(lu.rows()), nrhs = static_cast<int>(b.cols());
+    if (n == 0 || nrhs == 0) return b;
+    int info = 0;
+    zgetrs_("N", &n, &nrhs, lu.data(), &n, piv.data(), b.data(), &n, &info, 1);
+    return b;
+  }
+};
 
 std::string hz(double omega) {
   std::ostringstream o;
@@ -72,9 +110,9 @@ std::vector<ResponsePoint> FrequencyResponse::solve(double omega, const std::vec
     dFC = block(dDw, free_, constrained_);
     rhs -= block(D, free_, constrained_) * qC;
   }
-  Eigen::PartialPivLU<MatrixXcd> lu(DFF);
+  const DenseLU lu(std::move(DFF));
   ++factorizations_;
-  const double rc = lu.rcond();
+  const double rc = lu.rcond;
   if (!(rc > kSingularRcond)) {
     std::ostringstream m;
     m << "D(i omega) is singular at freq = " << hz(omega) << " (reciprocal condition " << rc
@@ -131,12 +169,32 @@ class SweepBuilder {
     return s;
   }
 
+  // True when the interval may hide an extremum of some |x|^2: its slope
+  // changes from rising to falling (a peak inside), or the cubic Hermite
+  // interpolant of the end values and slopes turns inside although both end
+  // slopes have the same sign (a peak and a trough between two points). Other
+  // intervals cost no solve.
+  bool suspicious(const std::vector<OutputSample>& sa, const std::vector<OutputSample>& sb, double h) const {
+    for (size_t k = 0; k < sa.size(); ++k) {
+      const double y0 = sa[k].mag2, y1 = sb[k].mag2, d0 = 2.0 * sa[k].g, d1 = 2.0 * sb[k].g;
+      if (d0 > 0.0 && d1 <= 0.0) return true;
+      if ((d0 > 0.0) != (d1 > 0.0)) continue;  // a trough: nothing to locate
+      const double sec = (y1 - y0) / h;
+      const double c2 = (3.0 * sec - 2.0 * d0 - d1) / h, c3 = (d0 + d1 - 2.0 * sec) / (h * h);
+      if (c3 == 0.0) continue;
+      const double t = -c2 / (3.0 * c3);  // where y' is extreme
+      if (t > 0.0 && t < h && ((d0 + 2.0 * c2 * t + 3.0 * c3 * t * t) > 0.0) != (d0 > 0.0)) return true;
+    }
+    return false;
+  }
+
   // Points strictly inside (a, b) that make cubic Hermite interpolation of
-  // every |x|^2 agree with its midpoint values.
+  // every |x|^2 agree with its midpoint values, in suspicious intervals.
   void refine(const ResponsePoint& a, const std::vector<OutputSample>& sa, const ResponsePoint& b,
               const std::vector<OutputSample>& sb, int depth, std::vector<ResponsePoint>& inside) {
     if (depth >= opt_.maxDepth || refineOn_.empty()) return;
     const double h = b.omega - a.omega;
+    if (!suspicious(sa, sb, h)) return;
     ResponsePoint m = fr_.solve(0.5 * (a.omega + b.omega), e_);
     const auto sm = samples(m);
     bool split = false;
@@ -145,7 +203,10 @@ class SweepBuilder {
       const double scale = std::max({sa[k].mag2, sb[k].mag2, sm[k].mag2});
       split = std::fabs(pred - sm[k].mag2) > opt_.hermiteTol * scale;
     }
-    if (!split) return;
+    if (!split) {
+      inside.push_back(std::move(m));  // solved anyway: keep it
+      return;
+    }
     refine(a, sa, m, sm, depth + 1, inside);
     inside.push_back(m);
     refine(m, sm, b, sb, depth + 1, inside);
