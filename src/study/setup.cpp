@@ -270,8 +270,17 @@ void Cuts::select(size_t c, ParameterTable& table, std::ostream& out) const {
 
 void GcValues::set(const Eigen::VectorXcd& qFull, cplx s, const Eigen::VectorXd& tangent) {
   q_ = qFull;
-  s_ = s;
+  qdot_ = s * qFull;
+  qddot_ = s * qdot_;
   tangent_.assign(tangent.data(), tangent.data() + tangent.size());
+  have_ = true;
+}
+
+void GcValues::setMotion(const Eigen::VectorXcd& q, const Eigen::VectorXcd& qdot, const Eigen::VectorXcd& qddot) {
+  q_ = q;
+  qdot_ = qdot;
+  qddot_ = qddot;
+  tangent_.clear();
   have_ = true;
 }
 
@@ -280,7 +289,7 @@ Ad GcValues::gc(parameters::GcKind kind, int index) {
   if (index < 1 || index > q_.size())
     throw Error("gc[" + std::to_string(index) + "]: the model has " + std::to_string(q_.size()) +
                 " generalized coordinates");
-  return Ad(q_(index - 1) * factor(kind));
+  return Ad(vector(kind)(index - 1));
 }
 
 Ad GcValues::matrixTimesGc(const std::string& mid, parameters::GcKind kind) {
@@ -290,7 +299,7 @@ Ad GcValues::matrixTimesGc(const std::string& mid, parameters::GcKind kind) {
                 "; a row of " + std::to_string(q_.size()) + " is needed");
   if (!have_) return Ad(std::nan(""));
   const Eigen::VectorXcd row = m.rows() == 1 ? Eigen::VectorXcd(m.row(0).transpose()) : Eigen::VectorXcd(m.col(0));
-  return Ad(cplx(row.transpose() * q_) * factor(kind));
+  return Ad(cplx(row.transpose() * vector(kind)));
 }
 
 Ad GcValues::matrixElement(const std::string& mid, int r, int c) {
@@ -310,8 +319,8 @@ const std::vector<double>* GcValues::curveTangent() const {
   return have_ && !tangent_.empty() ? &tangent_ : nullptr;
 }
 
-cplx GcValues::factor(parameters::GcKind k) const {
-  return k == parameters::GcKind::Gc ? cplx(1.0) : k == parameters::GcKind::GcDot ? s_ : s_ * s_;
+const Eigen::VectorXcd& GcValues::vector(parameters::GcKind k) {
+  return k == parameters::GcKind::Gc ? q_ : k == parameters::GcKind::GcDot ? qdot_ : qddot_;
 }
 
 const Eigen::MatrixXcd& GcValues::matrix(const std::string& mid) {

@@ -8,6 +8,7 @@
 
 #include "flaps/commands/stab_matrix.h"
 #include "flaps/study/response.h"
+#include "flaps/study/setup.h"
 
 using namespace flaps;
 using commands::stabmodel::StabMatrix;
@@ -168,4 +169,24 @@ TEST(FrespEngine, UndampedResonanceOnTheGridIsReported) {
   } catch (const study::ResponseFailure& f) {
     EXPECT_NE(f.what.find("singular at freq = 3.183098862 Hz"), std::string::npos) << f.what;
   }
+}
+
+TEST(StudySetup, GcValuesHarmonicAndGivenMotion) {
+  db::Database database;
+  study::GcValues v(database);
+  VectorXcd q(2);
+  q << cplx(1.0, 2.0), cplx(-0.5, 0.0);
+  const cplx s(0.0, 3.0);
+  v.set(q, s);
+  EXPECT_EQ(v.gc(parameters::GcKind::Gc, 2).value(), q(1));
+  EXPECT_EQ(v.gc(parameters::GcKind::GcDot, 1).value(), s * q(0));
+  EXPECT_EQ(v.gc(parameters::GcKind::GcDotDot, 1).value(), s * s * q(0));
+  VectorXcd qd(2), qdd(2);
+  qd << 4.0, 5.0;
+  qdd << 6.0, 7.0;
+  v.setMotion(q, qd, qdd);
+  EXPECT_EQ(v.gc(parameters::GcKind::GcDot, 2).value(), cplx(5.0));
+  EXPECT_EQ(v.gc(parameters::GcKind::GcDotDot, 1).value(), cplx(6.0));
+  v.clear();
+  EXPECT_TRUE(std::isnan(v.gc(parameters::GcKind::Gc, 1).value().real()));
 }

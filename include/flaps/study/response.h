@@ -14,9 +14,10 @@
 // D' = dD/domega exact from the parameter engine). Outputs are functions
 // x(omega, q) (a gc, an output-transformation parameter); their peaks are
 // the roots of g = d|x|^2/domega / 2 = Re(conj(x) x'), bracketed by the grid
-// and found by a safeguarded secant (Illinois) method; the grid is refined
-// where cubic Hermite interpolation of |x|^2 from its values and slopes at
-// the interval ends misses the midpoint value.
+// and found by a safeguarded secant (Illinois) method; intervals that may hide
+// an extremum (slope of |x|^2 turning from rising to falling, or its cubic
+// Hermite interpolant turning inside) are halved while that interpolant
+// misses the midpoint value.
 #pragma once
 
 #include <complex>

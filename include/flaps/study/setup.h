@@ -134,7 +134,10 @@ class Cuts {
 class GcValues : public parameters::ValueSource {
  public:
   explicit GcValues(const db::Database& database) : db_(database) {}
+  // Harmonic motion (stab, fresp): gcdot = s gc, gcdotdot = s^2 gc.
   void set(const Eigen::VectorXcd& qFull, cplx s, const Eigen::VectorXd& tangent = Eigen::VectorXd());
+  // Motion given by its three vectors (the time domain of tresp, 5.7: real vectors).
+  void setMotion(const Eigen::VectorXcd& q, const Eigen::VectorXcd& qdot, const Eigen::VectorXcd& qddot);
   void clear() { have_ = false; }
 
   parameters::Ad gc(parameters::GcKind kind, int index) override;
@@ -144,13 +147,12 @@ class GcValues : public parameters::ValueSource {
   const std::vector<double>* curveTangent() const override;
 
  private:
-  cplx factor(parameters::GcKind k) const;
+  const Eigen::VectorXcd& vector(parameters::GcKind k);
   const Eigen::MatrixXcd& matrix(const std::string& mid);
   const db::Database& db_;
   std::mutex mutex_;
   std::map<std::string, Eigen::MatrixXcd> cache_;
-  Eigen::VectorXcd q_;
-  cplx s_ = 0.0;
+  Eigen::VectorXcd q_, qdot_, qddot_;
   std::vector<double> tangent_;
   bool have_ = false;
 };
