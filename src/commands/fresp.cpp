@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+#include <thread>
 
 #include "flaps/commands/stab_matrix.h"
 #include "flaps/core/error.h"
@@ -39,6 +40,7 @@ struct FrespOptions {
   std::vector<std::string> outputs, peaks;
   const lang::Option* outputOpt = nullptr;
   const lang::Option* peakOpt = nullptr;
+  int threads = 1;
 };
 
 FrespOptions readFrespOptions(lang::OptionReader& opts) {
@@ -57,6 +59,8 @@ FrespOptions readFrespOptions(lang::OptionReader& opts) {
   fo.outputOpt = opts.find("output");
   fo.peaks = opts.getStringList("peak");
   fo.peakOpt = opts.find("peak");
+  fo.threads = static_cast<int>(opts.getInt("threads", std::max(1u, std::thread::hardware_concurrency())));
+  if (fo.threads < 1) lang::fail(*opts.find("threads"), "threads must be at least 1");
   return fo;
 }
 
@@ -257,6 +261,7 @@ std::vector<lang::OptionInfo> FrespCommand::options() const {
           {"spacing", "linear (default) or log"},
           {"output", "outputs: gc<i> or parameters (output transformations); default every gc"},
           {"peak", "outputs whose peaks are located (default: every output, up to 10); none"},
+          {"threads", "threads sharing the grid frequencies"},
           {"print", "parameters to print; full, nogc"},
           {"plot", "parameters written to the plot file"},
           {"plotfile", "ESA plot file name"},
@@ -316,11 +321,7 @@ void FrespCommand::run(const lang::CommandCall& call, Context& ctx) {
     const OutputSet set = outputsOf(fo, model, jobTable, evaluator, pointValues);
     cutFirst.push_back(solution->curves.size());
     try {
-      std::vector<std::vector<study::ResponsePoint>> gridPoints(excitations.size());
-      for (double w : grid) {
-        auto pts = fr.solve(w, excitations);
-        for (size_t e = 0; e < excitations.size(); ++e) gridPoints[e].push_back(std::move(pts[e]));
-      }
+      auto gridPoints = study::solveGrid(fr, grid, excitations, fo.threads);
       for (size_t e = 0; e < excitations.size(); ++e) {
         const study::Sweep sw = study::sweep(fr, excitations[e], std::move(gridPoints[e]), set.outputs, set.peaks, {});
         if (solution->params.empty()) {

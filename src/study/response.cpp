@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <thread>
 #include <sstream>
 
 // LAPACK (OpenBLAS here) LU: faster than Eigen's for the orders of modal models.
@@ -13,6 +15,9 @@ void zgetrs_(const char* trans, const int* n, const int* nrhs, const std::comple
              const int* ipiv, std::complex<double>* b, const int* ldb, int* info, std::size_t);
 void zgecon_(const char* norm, const int* n, const std::complex<double>* a, const int* lda, const double* anorm,
              double* rcond, std::complex<double>* work, double* rwork, int* info, std::size_t);
+// OpenBLAS's thread control, when the BLAS is OpenBLAS (weak: absent otherwise).
+int openblas_get_num_threads(void) __attribute__((weak));
+void openblas_set_num_threads(int) __attribute__((weak));
 }
 
 namespace flaps::study {
@@ -136,6 +141,41 @@ std::vector<ResponsePoint> FrequencyResponse::solve(double omega, const std::vec
     if (!p.q.allFinite() || !p.dq.allFinite())
       throw ResponseFailure{omega, "the response to " + excitations[e].name + " is not finite at freq = " + hz(omega)};
   }
+  return out;
+}
+
+std::vector<std::vector<ResponsePoint>> solveGrid(FrequencyResponse& fr, const std::vector<double>& grid,
+                                                  const std::vector<Excitation>& excitations, int threads) {
+  const size_t ne = excitations.size(), ng = grid.size();
+  std::vector<std::vector<ResponsePoint>> out(ne, std::vector<ResponsePoint>(ng));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(ng)));
+  const int blasThreads = openblas_get_num_threads ? openblas_get_num_threads() : 1;
+  if (openblas_set_num_threads) openblas_set_num_threads(1);
+  const long base = fr.factorizations();
+  std::vector<FrequencyResponse> copies(threads - 1, fr);
+  std::vector<std::optional<ResponseFailure>> failed(threads);
+  auto work = [&](int t) {
+    FrequencyResponse& f = t == 0 ? fr : copies[t - 1];
+    for (size_t i = t; i < ng; i += threads) {
+      try {
+        auto pts = f.solve(grid[i], excitations);
+        for (size_t e = 0; e < ne; ++e) out[e][i] = std::move(pts[e]);
+      } catch (const ResponseFailure& r) {
+        failed[t] = r;
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& th : pool) th.join();
+  if (openblas_set_num_threads) openblas_set_num_threads(blasThreads);
+  for (const auto& c : copies) fr.addFactorizations(c.factorizations() - base);
+  const ResponseFailure* first = nullptr;
+  for (const auto& f : failed)
+    if (f && (!first || f->omega < first->omega)) first = &*f;
+  if (first) throw *first;
   return out;
 }
 

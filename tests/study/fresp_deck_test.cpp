@@ -135,3 +135,18 @@ TEST(FrespDeck, NodalForceThroughAModesMatrixIsPhiTransposeF) {
                                           "3 1\n0.5\n-2\n1\n}}\n"));
   EXPECT_EQ(r.status, 0) << r.output;
 }
+
+TEST(FrespDeck, ThreadsDoNotChangeTheResults) {
+  ScratchDir dir("fresp_threads");
+  const auto r = runApex(dir.path(), deck(0.3, "force { o=f, order=1, gc=1 }\n"
+                                               "fresp { id=a, mass=mass, stif=stif, vdamp=vdamp, force=f, "
+                                               "freq[0.5:10], nfreq=37, threads=1 }\n"
+                                               "fresp { id=b, mass=mass, stif=stif, vdamp=vdamp, force=f, "
+                                               "freq[0.5:10], nfreq=37, threads=3 }\n"
+                                               "if (!checkTarget(\"a\", \"gc1mag\", \"freq\", "
+                                               "targetValues(\"b\", \"gc1mag\", \"freq\"), 15)) exit(5);\n"
+                                               "if (!checkTarget(\"a\", \"gc1mag\", \"gc1mag\", "
+                                               "targetValues(\"b\", \"gc1mag\", \"gc1mag\"), 15)) exit(6);\n"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("1 found, 1 expected"), std::string::npos) << r.output;
+}

@@ -79,12 +79,21 @@ class FrequencyResponse {
 
   // Solves counted since construction.
   long factorizations() const { return factorizations_; }
+  void addFactorizations(long n) { factorizations_ += n; }
 
  private:
   commands::stabmodel::StabMatrix dm_;
   std::vector<int> constrained_, free_;
   long factorizations_ = 0;
 };
+
+// The responses to every excitation at every grid frequency (result[e][i]),
+// the frequencies shared among `threads` copies of fr, each factorizing with
+// a single-threaded BLAS (OpenBLAS's own threads only spin on orders of a few
+// hundred). The failure at the lowest frequency is rethrown. Adds the
+// factorizations to fr's count.
+std::vector<std::vector<ResponsePoint>> solveGrid(FrequencyResponse& fr, const std::vector<double>& grid,
+                                                  const std::vector<Excitation>& excitations, int threads);
 
 // |x|^2 and g = Re(conj(x) x') of an output at a response point.
 struct OutputSample {
