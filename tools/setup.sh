@@ -5,7 +5,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 
-packages=(build-essential cmake pkg-config libeigen3-dev liblapack-dev libblas-dev
+packages=(build-essential cmake pkg-config libeigen3-dev liblapack-dev libblas-dev libopenblas-dev
           libsuitesparse-dev libsundials-dev libassimp-dev libosmesa6-dev libmatio-dev
           libcairo2-dev libpng-dev zlib1g-dev libreadline-dev libgtest-dev googletest)
 missing=()
