@@ -241,6 +241,34 @@ solutions::SolutionCurve recordSweep(const study::Sweep& sw, const OutputSet& se
   return sc;
 }
 
+// The cut's table for D(i omega): growth = 0 (steady state, s = i omega);
+// without aerodynamics dpress multiplies nothing, so flight conditions are optional.
+ParameterTable responseTable(const ParameterTable& jobTable, const study::Model& model) {
+  ParameterTable table = jobTable;
+  table.setFixed("growth", 0.0);
+  if (!model.terms[kGaf].present()) {
+    ParameterTable probe = table;
+    try {
+      probe.evaluate({"dpress"});
+    } catch (Error&) {
+      table.setFixed("dpress", 0.0);
+    }
+  }
+  return table;
+}
+
+// Plot files only once every cut is solved: nothing half-written.
+void writePlots(const study::OutputOptions& oo, const solutions::Solution& solution, const study::Cuts& cuts,
+                const std::vector<size_t>& cutFirst, std::ostream& out) {
+  study::PlotFiles plots(oo, solution.id, cuts.any());
+  for (size_t c = 0; c < cutFirst.size(); ++c) {
+    solutions::Solution part = solution;
+    part.curves.resize(c + 1 < cutFirst.size() ? cutFirst[c + 1] : solution.curves.size());
+    plots.addCut(part, cutFirst[c], static_cast<int>(c), out);
+  }
+  plots.finish(out);
+}
+
 }  // namespace
 
 std::vector<lang::OptionInfo> FrespCommand::options() const {
@@ -301,18 +329,7 @@ void FrespCommand::run(const lang::CommandCall& call, Context& ctx) {
   long solves = 0;
   for (size_t c = 0; c < cuts.size(); ++c) {
     cuts.select(c, jobTable, out);
-    ParameterTable table = jobTable;
-    table.setFixed("growth", 0.0);  // steady state: s = i omega
-    // Without aerodynamics dpress multiplies nothing: flight conditions are optional.
-    if (!model.terms[kGaf].present()) {
-      ParameterTable probe = table;
-      try {
-        probe.evaluate({"dpress"});
-      } catch (Error&) {
-        table.setFixed("dpress", 0.0);
-      }
-    }
-    StabMatrix dm(table, {"freq"}, model.terms, model.keep, model.full, model.nrbm, model.required, AeroMod::None,
+    StabMatrix dm(responseTable(jobTable, model), {"freq"}, model.terms, model.keep, model.full, model.nrbm, model.required, AeroMod::None,
                   model.controlStates);
     dm.table().setValueSource(&solveValues);
     study::FrequencyResponse fr(dm, constrained);
@@ -351,15 +368,7 @@ void FrespCommand::run(const lang::CommandCall& call, Context& ctx) {
     study::printCurves(out, *solution, cutFirst.back(), study::printColumns(*solution, shown, cuts, oo.print), oo,
                        ctx.output.pageWidth, "Excitation", nullptr, true);
   }
-  // Plot files only once every cut is solved: nothing half-written.
-  study::PlotFiles plots(oo, fo.id, cuts.any());
-  for (size_t c = 0; c < cutFirst.size(); ++c) {
-    solutions::Solution part = *solution;
-    const size_t end = c + 1 < cutFirst.size() ? cutFirst[c + 1] : solution->curves.size();
-    part.curves.resize(end);
-    plots.addCut(part, cutFirst[c], static_cast<int>(c), out);
-  }
-  plots.finish(out);
+  writePlots(oo, *solution, cuts, cutFirst, out);
   out << totalPeaks << " peaks located\n";
   study::storeSolution(ctx.database, solution);
   if (ctx.output.timer > 0) {
