@@ -14,9 +14,10 @@
 // D' = dD/domega exact from the parameter engine). Outputs are functions
 // x(omega, q) (a gc, an output-transformation parameter); their peaks are
 // the roots of g = d|x|^2/domega / 2 = Re(conj(x) x'), bracketed by the grid
-// and found by a safeguarded secant (Illinois) method; the grid is refined
-// where cubic Hermite interpolation of |x|^2 from its values and slopes at
-// the interval ends misses the midpoint value.
+// and found by a safeguarded secant (Illinois) method; intervals that may hide
+// an extremum (slope of |x|^2 turning from rising to falling, or its cubic
+// Hermite interpolant turning inside) are halved while that interpolant
+// misses the midpoint value.
 #pragma once
 
 #include <complex>
@@ -78,12 +79,21 @@ class FrequencyResponse {
 
   // Solves counted since construction.
   long factorizations() const { return factorizations_; }
+  void addFactorizations(long n) { factorizations_ += n; }
 
  private:
   commands::stabmodel::StabMatrix dm_;
   std::vector<int> constrained_, free_;
   long factorizations_ = 0;
 };
+
+// The responses to every excitation at every grid frequency (result[e][i]),
+// the frequencies shared among `threads` copies of fr, each factorizing with
+// a single-threaded BLAS (OpenBLAS's own threads only spin on orders of a few
+// hundred). The failure at the lowest frequency is rethrown. Adds the
+// factorizations to fr's count.
+std::vector<std::vector<ResponsePoint>> solveGrid(FrequencyResponse& fr, const std::vector<double>& grid,
+                                                  const std::vector<Excitation>& excitations, int threads);
 
 // |x|^2 and g = Re(conj(x) x') of an output at a response point.
 struct OutputSample {
