@@ -58,3 +58,47 @@ TEST(StabHa145b, PkTracksAllTenModesWithoutSwitching) {
   }
   EXPECT_GE(reachedMax, 8);
 }
+
+// Issue 17.9: targetValues gives vtas and freq in one order, so v[i] and f[i] are the
+// same flutter point: each pair the deck prints must be one target point of the
+// solution (the crossing near 983 knots is at 11.77 Hz, not 3.09 Hz).
+TEST(StabHa145b, TargetValuesPairUpPointByPoint) {
+  const fs::path op4 = fs::path(FLAPS_SHARED_DATA) / "ha145b" / "ha145b.op4";
+  if (!fs::exists(op4)) GTEST_SKIP() << "reference data not present: " << op4;
+  std::ostringstream deck;
+  deck << flaps::testing::ha145bGafDeck(op4)
+       << "stab { id=pk, mass=MHH, stif=KHH, gaf=gaf, active=(vtas[0:2500], freq[0.01:100], growth), alt=0,\n"
+          "       print=nogc, target{ growth=0 } }\n"
+          "save { id=pk, o=pk.sf }\n"
+          "vector<Real> v = targetValues(\"pk\", \"growth\", \"vtas\");\n"
+          "vector<Real> f = targetValues(\"pk\", \"growth\", \"freq\");\n"
+          "for (int i = 0; i < v.size(); i++) { cout << \"pair \" << v[i] << \" \" << f[i] << endl; }\nend\n";
+  flaps::testing::ScratchDir scratch("ha145b_pairs");
+  auto run = flaps::testing::runApex(scratch.path(), deck.str());
+  ASSERT_EQ(run.status, 0) << run.output;
+  flaps::commands::Registry::instance();
+  std::shared_ptr<flaps::solutions::Solution> sol;
+  for (const auto& e : flaps::db::readSavefile((scratch.path() / "pk.sf").string()))
+    if (auto s = std::dynamic_pointer_cast<flaps::solutions::Solution>(e.object)) sol = s;
+  ASSERT_TRUE(sol);
+  const int cv = sol->column("vtas"), cf = sol->column("freq");
+  std::istringstream lines(run.output);
+  int pairs = 0;
+  bool near983 = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("pair ", 0) != 0) continue;
+    double v = 0, f = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "pair %lf %lf", &v, &f), 2) << line;
+    bool found = false;
+    for (const auto* t : sol->targets("growth"))
+      found = found || (std::abs(t->values(cv) - v) <= 1e-6 * v && std::abs(t->values(cf) - f) <= 1e-6 * f);
+    EXPECT_TRUE(found) << line;
+    if (std::abs(v - 982.86) < 1.0) {
+      near983 = true;
+      EXPECT_NEAR(f, 11.77, 0.01) << line;
+    }
+    ++pairs;
+  }
+  EXPECT_GE(pairs, 2) << run.output;
+  EXPECT_TRUE(near983) << run.output;
+}
