@@ -6,6 +6,7 @@
 #include <set>
 
 #include "flaps/commands/matrix_value.h"
+#include "flaps/commands/parameter_options.h"
 #include "flaps/core/error.h"
 #include "flaps/formats/abcd.h"
 #include "flaps/formats/esa.h"
@@ -234,7 +235,7 @@ void writePlots(const std::string& out, const parameterizations::ParameterizedMa
     } else if ((k == "col" || k == "cols") && sub.value) {
       cols = lang::toIntList(*sub.value);
     } else if (k == "active" && sub.value) {
-      actives = lang::toStringList(*sub.value);
+      actives = defineParameterList(*sub.value, table);  // limits inside the list (7.6)
     } else if (k == "npoints" && sub.value) {
       npoints = static_cast<int>(lang::toInt(*sub.value));
       if (npoints < 2 || npoints > 100000) lang::fail(sub, "plot: npoints must be 2 to 100000");

@@ -442,6 +442,12 @@ TEST(ParamCommand, PlotInTwoParametersWritesAUniversalSurface) {
   }
   EXPECT_DOUBLE_EQ(set.nodes.back().x, 2.0);
   EXPECT_DOUBLE_EQ(set.nodes.back().y, 3.0);
+  // The ranges inside the list of actives (7.6) instead of separate definitions.
+  job.run("param { i = M, o = T, plot{ active = (x[0:1], y[0:1.5]), [1,2] = 1, npoints = 5 } }");
+  formats::NodalSet half = formats::readUniversal("T[1,2].unv");
+  ASSERT_EQ(half.nodes.size(), 25u);
+  EXPECT_DOUBLE_EQ(half.nodes.back().x, 1.0);
+  EXPECT_DOUBLE_EQ(half.nodes.back().y, 1.5);
   EXPECT_TRUE(job.fault("param { i = M, o = S2, plot{ active = (x, y, s), [1,1] = 1 } }").where().known());
   fs::current_path(old);
   fs::remove_all(dir);
