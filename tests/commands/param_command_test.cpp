@@ -573,3 +573,15 @@ TEST(ParameterOptions, ActiveListTakesLimits) {
   lang::Deck fixed = lang::parseDeck("stab { active=(vtas=3, freq) }\n", "deck.ax");
   EXPECT_THROW(commands::defineParameterList(*fixed.statements[0]->command->options[0].value, t), Error);
 }
+
+// Issue 17.3: a parameterized matrix that evaluates to inf or nan at finite values says so.
+TEST(ParamEvaluation, NonFiniteEvaluationIsAnError) {
+  Job job;
+  job.put("A", MatrixXd::Identity(2, 2));
+  job.run("param { i = A, o = P, w = 1, [2,2] = \"[]*exp(w)\" }");
+  job.run("alge { p1 = P{w=0} }");
+  EXPECT_DOUBLE_EQ(job.value("p1")(1, 1).real(), 1.0);
+  Error e = job.fault("alge { p0 = P{w=1000} }");
+  EXPECT_NE(std::string(e.what()).find("not finite (inf or nan), the first at (2,2)"), std::string::npos) << e.what();
+  EXPECT_GT(e.where().column, 1);
+}

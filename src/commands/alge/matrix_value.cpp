@@ -164,6 +164,18 @@ db::ObjectPtr evaluatedMatrix(const db::Entry& entry, const std::vector<ValueIte
     if (!e.where().known()) e.at(where);
     throw;
   }
+  if (!v.allFinite()) {  // finite values in, inf or nan out: say so (issue 17.3)
+    Eigen::Index bad = 0, first = -1;
+    for (Eigen::Index k = 0; k < v.size(); ++k)
+      if (!(std::isfinite(v(k).real()) && std::isfinite(v(k).imag()))) {
+        if (first < 0) first = k;
+        ++bad;
+      }
+    throw Error("\"" + entry.id.str() + "\" evaluated at these values has " + std::to_string(bad) + " entr" +
+                    (bad == 1 ? "y" : "ies") + " that are not finite (inf or nan), the first at (" +
+                    std::to_string(first % v.rows() + 1) + "," + std::to_string(first / v.rows() + 1) + ")",
+                items.empty() ? where : items.front().loc);
+  }
   if (pm->isComplex()) return std::make_shared<db::Matrix>(std::move(v));
   return std::make_shared<db::Matrix>(Eigen::MatrixXd(v.real()));
 }
