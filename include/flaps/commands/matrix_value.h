@@ -8,6 +8,7 @@
 // extract, print and param's i= all read matrices through these functions.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,12 +33,14 @@ std::vector<ValueItem> valueItems(const std::vector<lang::Option>& options);
 // units): the items themselves, and every other parameter `m` reads (ParameterizedMatrix::
 // valueNames) derived from them by the equations of 5.5 where the job's parameter states
 // allow (P{alt=35000, vtas=500} gives mach, rho, dpress ..., as stab would), otherwise at
-// the table's current value. `table` is the scratch copy that derivation ran in. An item `m`
+// the table's current value. `table` is the table to evaluate `m` with: the job's when nothing
+// is derived, else `scratch`, the copy that derivation ran in (the job's is unchanged). An item `m`
 // neither depends on nor derives anything from, a value outside the parameter's limits or
 // complex for a real parameter is an error at the item. `id` names the matrix in messages.
 struct BraceValues {
   parameterizations::ParameterValues values;
-  parameters::ParameterTable table;
+  const parameters::ParameterTable* table = nullptr;
+  std::shared_ptr<parameters::ParameterTable> scratch;
 };
 BraceValues parameterValues(const parameterizations::ParameterizedMatrix& m, const std::string& id,
                             const std::vector<ValueItem>& items, const parameters::ParameterTable& table);

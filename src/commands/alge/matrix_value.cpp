@@ -39,8 +39,8 @@ namespace {
 
 BraceValues parameterValues(const ParameterizedMatrix& m, const std::string& id, const std::vector<ValueItem>& items,
                             const parameters::ParameterTable& table) {
-  BraceValues out{{}, table};
-  out.table.setValueSource(nullptr);  // a scratch copy: no solver behind it
+  BraceValues out;
+  out.table = &table;
   parameterizations::ParameterValues given;
   const auto accepted = m.valueNames();
   auto isAccepted = [&](const std::string& n) { return std::find(accepted.begin(), accepted.end(), n) != accepted.end(); };
@@ -55,7 +55,6 @@ BraceValues parameterValues(const ParameterizedMatrix& m, const std::string& id,
     if (table.contains(it.name)) {
       try {
         table.checkValue(it.name, *v);
-        out.table.setFixed(it.name, *v);
       } catch (Error& e) {
         throw Error(e.what(), it.loc);
       }
@@ -64,20 +63,31 @@ BraceValues parameterValues(const ParameterizedMatrix& m, const std::string& id,
   }
   // 5.5: the values given take part in the derivation of the standard
   // parameters as in stab (alt and vtas give mach, rho, dpress ...); what
-  // cannot be derived keeps the table's current value.
-  std::set<std::string> read;
-  if (!items.empty()) {
+  // cannot be derived keeps the table's current value. Only needed when an
+  // item is not one of the matrix's own parameters or one of those is derived.
+  bool derive = false;
+  for (const auto& it : items) derive = derive || !isAccepted(it.name);
+  for (const auto& n : accepted)
+    if (const auto* p = table.find(n); p && p->state == parameters::ParamState::Derived && !given.count(n))
+      derive = derive || !items.empty();
+  if (derive) {
+    out.scratch = std::make_shared<parameters::ParameterTable>(table);
+    out.scratch->setValueSource(nullptr);  // a scratch copy: no solver behind it
+    out.table = out.scratch.get();
+    std::set<std::string> read;
     try {
-      read = out.table.evaluateFor(accepted);
+      for (const auto& [name, v] : given)
+        if (out.scratch->contains(name)) out.scratch->setFixed(name, v);
+      read = out.scratch->evaluateFor(accepted);
     } catch (Error& e) {
       throw Error("evaluating \"" + id + "\": " + e.what(), items.front().loc);
     }
+    for (const auto& it : items)
+      if (!isAccepted(it.name) && !read.count(it.name)) notAFunctionOf(id, it, accepted);
   }
-  for (const auto& it : items)
-    if (!isAccepted(it.name) && !read.count(it.name)) notAFunctionOf(id, it, accepted);
   for (const auto& n : accepted) {
     if (auto g = given.find(n); g != given.end()) out.values[n] = g->second;
-    else if (const auto* p = out.table.find(n)) out.values[n] = p->external();
+    else if (const auto* p = out.table->find(n)) out.values[n] = p->external();
   }
   return out;
 }
@@ -159,7 +169,7 @@ db::ObjectPtr evaluatedMatrix(const db::Entry& entry, const std::vector<ValueIte
   auto at = parameterValues(*pm, entry.id.str(), items, *ctx.parameters);
   Eigen::MatrixXcd v;
   try {
-    v = pm->evaluateAt(at.values, at.table);
+    v = pm->evaluateAt(at.values, *at.table);
   } catch (Error& e) {
     if (!e.where().known()) e.at(where);
     throw;
