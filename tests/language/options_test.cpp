@@ -141,3 +141,26 @@ TEST(Accessors, RepeatedKeywordIsAnError) {
   OptionReader r2(*d.statements[0]->command, {{"id", ""}});
   EXPECT_EQ(r2.findAll("id").size(), 2u);
 }
+
+// Issue 17.3: a literal beyond the range of a double is an error, never inf.
+TEST(Numbers, OutOfRangeLiteralsAreErrors) {
+  for (const char* t : {"1e400", "-1e309", "(1+i1e400)"}) {
+    try {
+      toComplex(bare(t));
+      ADD_FAILURE() << t;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(toReal(bare("1e400")), Error);
+  EXPECT_THROW(toRealList(bare("(1, 1e400)")), Error);
+  EXPECT_DOUBLE_EQ(toReal(bare("1.7e308")), 1.7e308);
+  // In deck expressions, at the literal's column.
+  try {
+    parseDeck("Real x = 2*1e400;\n", "deck.ax");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where().column, 12);
+  }
+}
