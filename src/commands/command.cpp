@@ -54,11 +54,16 @@ void runWithBanner(Command& command, const lang::CommandCall& call, Context& ctx
   // Issue 17.6: a new parameter the command defines and nothing uses is most
   // often a misspelling; say so (after the command, and before its error if it fails).
   std::vector<std::string> before;
-  if (ctx.parameters) before = ctx.parameters->names();
+  std::map<std::string, std::string> equationsBefore;
+  if (ctx.parameters) {
+    before = ctx.parameters->names();
+    equationsBefore = equationTexts(*ctx.parameters);
+  }
   auto warnUnused = [&] {
     if (!ctx.parameters) return;
     for (const auto& n : unusedNewParameters(call, *ctx.parameters, ctx.database, before))
       *ctx.err << unusedParameterWarning(call, *ctx.parameters, n, before) << '\n';
+    for (const auto& w : conversionByHandWarnings(call, *ctx.parameters, equationsBefore)) *ctx.err << w << '\n';
   };
   try {
     command.run(call, ctx);

@@ -114,4 +114,43 @@ std::string unusedParameterWarning(const lang::CommandCall& call, const paramete
   return formatMessage("warning", msg, where);
 }
 
+std::map<std::string, std::string> equationTexts(const parameters::ParameterTable& table) {
+  std::map<std::string, std::string> out;
+  for (const auto& n : table.names())
+    if (const auto& p = table.get(n); !p.equation.empty()) out[n] = p.equation.text();
+  return out;
+}
+
+std::vector<std::string> conversionByHandWarnings(const lang::CommandCall& call, const parameters::ParameterTable& table,
+                                                  const std::map<std::string, std::string>& before) {
+  std::vector<std::string> out;
+  for (const auto& [name, text] : equationTexts(table)) {
+    if (auto b = before.find(name); b != before.end() && b->second == text) continue;
+    std::string squeezed;
+    for (char c : text)
+      if (!std::isspace(static_cast<unsigned char>(c))) squeezed += c;
+    for (const auto& ref : table.get(name).equation.refs().parameters) {
+      const auto* p = table.find(ref);
+      if (!p || !p->conversion || p->conversion->form != parameters::Conversion::Form::Constant) continue;
+      const std::string& k = p->conversion->constant;
+      for (const char op : {'/', '*'}) {
+        const std::string pattern = ref + op + k;
+        for (std::size_t at = squeezed.find(pattern); at != std::string::npos; at = squeezed.find(pattern, at + 1)) {
+          const bool startsWord = at == 0 || !identChar(squeezed[at - 1]);
+          const std::size_t end = at + pattern.size();
+          if (!startsWord || (end < squeezed.size() && identChar(squeezed[end]))) continue;
+          out.push_back(formatMessage(
+              "warning",
+              "the equation of " + name + " has " + ref + op + k + ", but equations see internal values (" + ref +
+                  " in " + (p->conversion->internal.empty() ? std::string("internal units") : p->conversion->internal) +
+                  ", 5.2), so this converts " + ref + " a second time; write " + ref + " alone",
+              call.loc));
+          break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace flaps::commands

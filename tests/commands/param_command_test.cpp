@@ -548,6 +548,14 @@ TEST(ParamCommand, UnusedNewParameterIsAWarning) {
   // Used elsewhere in the command, or derived (a result): no warning.
   banner("param { i = A, o = Q, g2 = 2, [2,2] = \"g2*[]\", ratio = \"g2*2\" }");
   EXPECT_EQ(err.str(), "");
+  // 5.8's rfi converts by hand, twice now that equations see internal values: a warning.
+  banner("param { i = A, o = R, [1,1] = \"rfi*[]\", rfi(My Reduced Freq)=\"(freq/HZPRS)*2/(vtas / KPIPS)\" }");
+  EXPECT_NE(err.str().find("has freq/HZPRS, but equations see internal values (freq in rad/sec"), std::string::npos)
+      << err.str();
+  EXPECT_NE(err.str().find("has vtas/KPIPS"), std::string::npos) << err.str();
+  err.str("");
+  banner("param { i = A, o = R2, [1,1] = \"rk*[]\", rk = \"freq*2/vtas\", k2 = \"freqs/HZPRS\" }");
+  EXPECT_EQ(err.str().find("converts"), std::string::npos) << err.str();
 }
 
 // Issue 17.7: limits inside a list of actives (7.6: active=(gc33[0.02:2],freq,vtas)).

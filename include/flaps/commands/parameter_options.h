@@ -1,6 +1,7 @@
 // Command options that name or define parameters (manual 5.1, 5.6, 7.6).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,5 +27,15 @@ std::vector<std::string> unusedNewParameters(const lang::CommandCall& call, cons
 // The warning for one of them, located at its definition in `call`.
 std::string unusedParameterWarning(const lang::CommandCall& call, const parameters::ParameterTable& table,
                                    const std::string& name, const std::vector<std::string>& before);
+
+// Equations are in internal units (5.2), but the manual's 5.8 writes
+// rfi = "(freq/HZPRS)*2/(vtas/KPIPS)", converting by hand. For each equation that is new
+// or changed since `before` (name -> equation text) and that divides or multiplies a
+// parameter by the constant of its own conversion, a warning at the command that the
+// value is converted twice.
+std::vector<std::string> conversionByHandWarnings(const lang::CommandCall& call, const parameters::ParameterTable& table,
+                                                  const std::map<std::string, std::string>& before);
+// name -> equation text of every parameter with an equation, for the above.
+std::map<std::string, std::string> equationTexts(const parameters::ParameterTable& table);
 
 }  // namespace flaps::commands
