@@ -133,7 +133,9 @@ std::vector<std::string> conversionByHandWarnings(const lang::CommandCall& call,
       const auto* p = table.find(ref);
       if (!p || !p->conversion || p->conversion->form != parameters::Conversion::Form::Constant) continue;
       const std::string& k = p->conversion->constant;
-      for (const char op : {'/', '*'}) {
+      // p*k is the external value, a deliberate conversion; p/k converts an internal value as
+      // if it were external.
+      for (const char op : {'/'}) {
         const std::string pattern = ref + op + k;
         for (std::size_t at = squeezed.find(pattern); at != std::string::npos; at = squeezed.find(pattern, at + 1)) {
           const bool startsWord = at == 0 || !identChar(squeezed[at - 1]);

@@ -554,7 +554,7 @@ TEST(ParamCommand, UnusedNewParameterIsAWarning) {
       << err.str();
   EXPECT_NE(err.str().find("has vtas/KPIPS"), std::string::npos) << err.str();
   err.str("");
-  banner("param { i = A, o = R2, [1,1] = \"rk*[]\", rk = \"freq*2/vtas\", k2 = \"freqs/HZPRS\" }");
+  banner("param { i = A, o = R2, [1,1] = \"rk*[]\", rk = \"freq*2/vtas\", k2 = \"freqs/HZPRS\", kn = \"vtas*KPIPS\" }");
   EXPECT_EQ(err.str().find("converts"), std::string::npos) << err.str();
 }
 

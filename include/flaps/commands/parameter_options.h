@@ -30,9 +30,9 @@ std::string unusedParameterWarning(const lang::CommandCall& call, const paramete
 
 // Equations are in internal units (5.2), but the manual's 5.8 writes
 // rfi = "(freq/HZPRS)*2/(vtas/KPIPS)", converting by hand. For each equation that is new
-// or changed since `before` (name -> equation text) and that divides or multiplies a
-// parameter by the constant of its own conversion, a warning at the command that the
-// value is converted twice.
+// or changed since `before` (name -> equation text) and that divides a parameter by the
+// constant of its own conversion, a warning at the command that the value is converted
+// twice (multiplying gives the external value, which may be meant).
 std::vector<std::string> conversionByHandWarnings(const lang::CommandCall& call, const parameters::ParameterTable& table,
                                                   const std::map<std::string, std::string>& before);
 // name -> equation text of every parameter with an equation, for the above.
