@@ -442,6 +442,12 @@ TEST(ParamCommand, PlotInTwoParametersWritesAUniversalSurface) {
   }
   EXPECT_DOUBLE_EQ(set.nodes.back().x, 2.0);
   EXPECT_DOUBLE_EQ(set.nodes.back().y, 3.0);
+  // The ranges inside the list of actives (7.6) instead of separate definitions.
+  job.run("param { i = M, o = T, plot{ active = (x[0:1], y[0:1.5]), [1,2] = 1, npoints = 5 } }");
+  formats::NodalSet half = formats::readUniversal("T[1,2].unv");
+  ASSERT_EQ(half.nodes.size(), 25u);
+  EXPECT_DOUBLE_EQ(half.nodes.back().x, 1.0);
+  EXPECT_DOUBLE_EQ(half.nodes.back().y, 1.5);
   EXPECT_TRUE(job.fault("param { i = M, o = S2, plot{ active = (x, y, s), [1,1] = 1 } }").where().known());
   fs::current_path(old);
   fs::remove_all(dir);
@@ -542,6 +548,14 @@ TEST(ParamCommand, UnusedNewParameterIsAWarning) {
   // Used elsewhere in the command, or derived (a result): no warning.
   banner("param { i = A, o = Q, g2 = 2, [2,2] = \"g2*[]\", ratio = \"g2*2\" }");
   EXPECT_EQ(err.str(), "");
+  // 5.8's rfi converts by hand, twice now that equations see internal values: a warning.
+  banner("param { i = A, o = R, [1,1] = \"rfi*[]\", rfi(My Reduced Freq)=\"(freq/HZPRS)*2/(vtas / KPIPS)\" }");
+  EXPECT_NE(err.str().find("has freq/HZPRS, but equations see internal values (freq in rad/sec"), std::string::npos)
+      << err.str();
+  EXPECT_NE(err.str().find("has vtas/KPIPS"), std::string::npos) << err.str();
+  err.str("");
+  banner("param { i = A, o = R2, [1,1] = \"rk*[]\", rk = \"freq*2/vtas\", k2 = \"freqs/HZPRS\", kn = \"vtas*KPIPS\" }");
+  EXPECT_EQ(err.str().find("converts"), std::string::npos) << err.str();
 }
 
 // Issue 17.7: limits inside a list of actives (7.6: active=(gc33[0.02:2],freq,vtas)).
@@ -566,4 +580,16 @@ TEST(ParameterOptions, ActiveListTakesLimits) {
   }
   lang::Deck fixed = lang::parseDeck("stab { active=(vtas=3, freq) }\n", "deck.ax");
   EXPECT_THROW(commands::defineParameterList(*fixed.statements[0]->command->options[0].value, t), Error);
+}
+
+// Issue 17.3: a parameterized matrix that evaluates to inf or nan at finite values says so.
+TEST(ParamEvaluation, NonFiniteEvaluationIsAnError) {
+  Job job;
+  job.put("A", MatrixXd::Identity(2, 2));
+  job.run("param { i = A, o = P, w = 1, [2,2] = \"[]*exp(w)\" }");
+  job.run("alge { p1 = P{w=0} }");
+  EXPECT_DOUBLE_EQ(job.value("p1")(1, 1).real(), 1.0);
+  Error e = job.fault("alge { p0 = P{w=1000} }");
+  EXPECT_NE(std::string(e.what()).find("not finite (inf or nan), the first at (2,2)"), std::string::npos) << e.what();
+  EXPECT_GT(e.where().column, 1);
 }
