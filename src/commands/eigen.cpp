@@ -53,10 +53,13 @@ void checkFreedoms(const std::optional<std::string>& set, Index n, const std::st
   if (!set) return;
   const auto found = ctx.database.select(db::MatrixId::parse("freedoms,set=" + *set, loc));
   if (found.empty()) return;
-  auto f = std::dynamic_pointer_cast<const db::Freedoms>(found.front().object);
-  if (f && Index(f->freedoms.size()) != n)
+  // A freedoms object, or a matrix (node, component) as decks write them.
+  Index count = -1;
+  if (auto f = std::dynamic_pointer_cast<const db::Freedoms>(found.front().object)) count = Index(f->freedoms.size());
+  else if (auto m = std::dynamic_pointer_cast<const db::Matrix>(found.front().object); m && m->cols() == 2) count = m->rows();
+  if (count >= 0 && count != n)
     throw Error("eigen: the stiffness '" + kId + "' has " + std::to_string(n) + " freedoms but freedoms,set=" + *set + " lists " +
-                    std::to_string(f->freedoms.size()) + ": the matrices do not belong to this nodal set",
+                    std::to_string(count) + ": the matrices do not belong to this nodal set",
                 loc);
 }
 
@@ -104,6 +107,8 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   const lang::Option* reduceOpt = opts.find("reduce");
   if (reduceOpt && !reduceOpt->value) lang::fail(*reduceOpt, "eigen: reduce= needs the name of the matrices to reduce (e.g. genforce)");
   std::string method = opts.getString("method", "auto");
+  const std::string oreduce = opts.getString("oreduce", "");
+  opts.rejectUnused();
   const Index n = K.rows();
   if (method == "auto") method = (n > 1000 && (K.sparse || M.sparse || n > 3000)) ? "sparse" : "dense";
   if (method != "dense" && method != "sparse")
@@ -128,7 +133,6 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
                   opts.call().loc);
     for (int j = 0; j < nrbm; ++j) r.lambda(j) = 0;
   }
-  opts.rejectUnused();
 
   MatrixXd gm, gk;
   if (K.sparse || M.sparse || method == "sparse") {
@@ -162,7 +166,7 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   put(ctx, out.freqs, std::make_shared<db::Matrix>(MatrixXd(freqs)));
   put(ctx, out.gm, std::make_shared<db::Matrix>(gm));
   put(ctx, out.gk, std::make_shared<db::Matrix>(gk));
-  if (reduceOpt) reduceMatrices(*reduceOpt->value, opts.getString("oreduce", ""), r.phi, ctx);
+  if (reduceOpt) reduceMatrices(*reduceOpt->value, oreduce, r.phi, ctx);
 }
 
 void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealInput>& V, const std::optional<RealInput>& G,

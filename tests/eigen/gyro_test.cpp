@@ -168,3 +168,36 @@ TEST(Buckling, LoadFactorsMakeTheStiffnessSingular) {
     EXPECT_LT((K * r.phi.col(j) + r.lambda(j) * Kg * r.phi.col(j)).norm(), 1e-9 * K.norm());
   }
 }
+
+TEST(Modes, LocalSystemsRotateTranslationsAndRotations) {
+  // Two nodes, one in a rotated system: its rigid-body rows are the basic ones rotated,
+  // and transformModes goes there and back.
+  flaps::db::Nodes nodes;
+  nodes.nodes.push_back({1, 0.0, 0.0, 0.0, 0, 0});
+  nodes.nodes.push_back({2, 10.0, 2.0, -1.0, 4, 0});
+  flaps::db::Freedoms fr;
+  for (int n = 1; n <= 2; ++n)
+    for (int d = 1; d <= 6; ++d) fr.freedoms.push_back({n, d});
+  flaps::db::CoordSystem cs;
+  cs.number = 4;
+  cs.axes = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -1, 0.5).normalized()).toRotationMatrix();
+  flaps::db::Nodes basicNodes = nodes;
+  basicNodes.nodes[1].coordSystem = 0;
+  const Eigen::Vector3d ref(1, 2, 3);
+  const MatrixXd rbBasic = fs::rigidBodyModes(basicNodes, fr, {}, ref);
+  const MatrixXd rbLocal = fs::rigidBodyModes(nodes, fr, {cs}, ref);
+  // Node 2's translation under rotation theta about x through ref: theta x (p - ref).
+  EXPECT_NEAR(rbBasic(7, 3), -(-1.0 - 3.0), 1e-14);  // ty from rx: (e_x x (9, 0, -4))_y = 4
+  EXPECT_NEAR(rbBasic(8, 3), 0.0, 1e-14);           // tz from rx: (e_x x arm)_z = arm_y = 0
+  const MatrixXd moved = fs::transformModes(rbBasic, nodes, fr, {cs}, true);
+  EXPECT_LT((moved - rbLocal).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((moved.topRows(6) - rbBasic.topRows(6)).cwiseAbs().maxCoeff(), 0.0 + 1e-300);
+  const MatrixXd back = fs::transformModes(moved, nodes, fr, {cs}, false);
+  EXPECT_LT((back - rbBasic).cwiseAbs().maxCoeff(), 1e-13);
+  // An incomplete triple at a node in a local system is an error.
+  flaps::db::Freedoms partial = fr;
+  partial.freedoms.erase(partial.freedoms.begin() + 7);  // node 2 ty
+  EXPECT_THROW(fs::transformModes(MatrixXd::Zero(11, 6), nodes, partial, {cs}, true), flaps::Error);
+  // An unknown coordinate system.
+  EXPECT_THROW(fs::rigidBodyModes(nodes, fr, {}, ref), flaps::Error);
+}
