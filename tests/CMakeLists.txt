@@ -43,7 +43,7 @@ endforeach()
 # The nodal frame model of the eigen demos (tools/frame), from the structures library.
 add_executable(frame_data ${PROJECT_SOURCE_DIR}/tools/frame/frame_data.cpp)
 target_link_libraries(frame_data PRIVATE flaps_structures)
-foreach(deck modes2 reduce1)
+foreach(deck modes1 modes2 reduce1)
   add_test(NAME tools.frame_data_matches_${deck}
            COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:frame_data>
                    -DDECK=${PROJECT_SOURCE_DIR}/demo/${deck}.ax

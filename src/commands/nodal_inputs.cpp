@@ -126,9 +126,26 @@ NodalSet nodalSet(lang::OptionReader& opts, const std::string& command, Context&
   out.freedomsId = f.id;
   db::Entry c = pickEntry(opts, command, "coordsys", "coordsys", set, ctx, false, found);
   if (found) {
-    auto cs = std::dynamic_pointer_cast<const db::CoordSystems>(c.object);
-    if (!cs) throw Error(command + ": '" + c.id.str() + "' is a " + c.object->kind() + ", not coordinate systems", opts.call().loc);
-    out.systems = cs->systems;
+    if (auto cs = std::dynamic_pointer_cast<const db::CoordSystems>(c.object)) {
+      out.systems = cs->systems;
+    } else if (auto m = std::dynamic_pointer_cast<const db::Matrix>(c.object); m && !m->isComplex() && m->cols() == 13) {
+      // As a deck writes them: number, origin x y z, then the local x, y, z axes in basic.
+      for (Eigen::Index i = 0; i < m->rows(); ++i) {
+        db::CoordSystem s;
+        const auto row = m->real().row(i);
+        s.number = integral(row(0), command, "coordinate system numbers", c.id.str());
+        s.origin = Eigen::Vector3d(row(1), row(2), row(3));
+        for (int a = 0; a < 3; ++a) s.axes.row(a) = Eigen::Vector3d(row(4 + 3 * a), row(5 + 3 * a), row(6 + 3 * a)).transpose();
+        // Orthonormal axes: a change of basis, not a distortion.
+        if ((s.axes * s.axes.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9)
+          throw Error(command + ": the axes of coordinate system " + std::to_string(s.number) + " in '" + c.id.str() +
+                      "' are not orthonormal");
+        out.systems.push_back(s);
+      }
+    } else {
+      throw Error(command + ": '" + c.id.str() + "' is a " + c.object->describe() +
+                  ", not coordinate systems (or a matrix: number, origin x y z, axes x y z as 9 numbers)");
+    }
   }
   return out;
 }
