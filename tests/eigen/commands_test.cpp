@@ -115,3 +115,39 @@ TEST(EigenCommand, SingularStiffnessWithoutShift) {
   const auto r2 = runApex(dir.path(), ok);
   EXPECT_EQ(r2.status, 0) << r2.output;
 }
+
+#include "flaps/formats/dmig.h"
+#include "flaps/structures/eigen.h"
+#include "flaps/structures/frame.h"
+
+TEST(EigenCommand, NastranDmigNodalModel) {
+  // Engineers bring KAA and MAA as DMIG: a 2,400-freedom free frame written bit-exactly,
+  // imported and solved by the sparse path; frequencies equal the engine's on the same matrices.
+  namespace fs = flaps::structures;
+  const auto f = fs::gridFrame(40, 10, 8.0, 5.0, fs::BeamSection{}, 0.5, false);
+  std::vector<flaps::formats::Freedom> labels;
+  for (const auto& x : f.freedoms.freedoms) labels.push_back({x.node, x.dof});
+  auto named = [&](const char* name, const fs::SpMat& A) {
+    auto m = flaps::formats::namedMatrix(name, flaps::formats::RealSparse(A));
+    m.rowLabels = m.colLabels = labels;
+    m.form = 6;  // symmetric
+    return m;
+  };
+  ScratchDir dir("eigen_dmig");
+  flaps::formats::writeDmig((dir.path() / "wing.dmig").string(), {named("KAA", f.K), named("MAA", f.M)});
+  fs::VibrationOptions o;
+  o.nmodes = 12;
+  const auto ref = fs::vibrationSparse(f.K, f.M, o);
+  std::ostringstream deck;
+  deck.precision(17);
+  deck << "import { wing.dmig }\neigen { stif=KAA, mass=MAA, nmodes=12, nrbm=6, sturm }\nint bad = 0;\n";
+  for (int j = 7; j <= 12; ++j) {
+    const double fr = std::sqrt(ref.lambda(j - 1)) / (2 * M_PI);
+    deck << "if (fabs(element(\"freqs\", " << j << ", 1) - " << fr << ") > 1e-10*" << fr << ") bad = 1;\n";
+  }
+  deck << "if (bad != 0) exit(2);\n";
+  const auto r = runApex(dir.path(), deck.str());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("sparse shift-invert Lanczos"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Sturm count 12"), std::string::npos) << r.output;
+}
