@@ -16,7 +16,7 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 
 std::vector<lang::OptionInfo> ReduceCommand::options() const {
-  return {{"method", "guyan (default) or cb (Craig-Bampton)"},
+  return {{"method", "guyan (default), cb (Craig-Bampton) or branch (branch modes)"},
           {"stif", "stiffness matrix K"},
           {"mass", "mass matrix M"},
           {"set", "nodal set N: freedoms,set=N names the rows"},
@@ -24,7 +24,8 @@ std::vector<lang::OptionInfo> ReduceCommand::options() const {
           {"retain", "retained (Guyan) or boundary (cb) freedoms: (node/dof, ...), e.g. (1001/tz, 1002/rx)"},
           {"rnodes", "retain every freedom of these nodes (with rdof: only those components)"},
           {"rdof", "retain these components (tx ty tz rx ry rz) of every node (or of rnodes)"},
-          {"nmodes", "cb: number of fixed-interface modes of the interior (default 10)"},
+          {"nmodes", "cb: fixed-interface modes of the interior; branch: clamped branch modes (default 10)"},
+          {"nroot", "branch: modes of the root with the branch Guyan-reduced onto it (default 10)"},
           {"o", "name of the basis T, n by m (default T)"},
           {"ostif", "name of T' K T (default kr)"},
           {"omass", "name of T' M T (default mr)"},
@@ -87,8 +88,8 @@ void ReduceCommand::run(const lang::CommandCall& call, Context& ctx) {
   lang::OptionReader opts(call, options());
   try {
     const std::string method = opts.getString("method", "guyan");
-    if (method != "guyan" && method != "cb")
-      throw Error("reduce: method=" + method + ": use guyan or cb (Craig-Bampton)", call.loc);
+    if (method != "guyan" && method != "cb" && method != "branch")
+      throw Error("reduce: method=" + method + ": use guyan, cb (Craig-Bampton) or branch (branch modes)", call.loc);
     const RealInput K = *realInput(opts, "reduce", "stif", "stiffness", ctx, true);
     const RealInput M = *realInput(opts, "reduce", "mass", "mass", ctx, true);
     const NodalSet ns = nodalSet(opts, "reduce", ctx, false);
@@ -97,28 +98,41 @@ void ReduceCommand::run(const lang::CommandCall& call, Context& ctx) {
                       " freedoms but the stiffness '" + K.id + "' has " + std::to_string(K.rows()),
                   call.loc);
     const std::vector<Index> kept = retained(opts, *ns.freedoms, ns.freedomsId.str());
-    const int nmodes = int(opts.getInt("nmodes", method == "cb" ? 10 : 0));
+    const int nmodes = int(opts.getInt("nmodes", method == "guyan" ? 0 : 10));
+    const int nroot = int(opts.getInt("nroot", 10));
     const std::string oT = opts.getString("o", "T"), oK = opts.getString("ostif", "kr"), oM = opts.getString("omass", "mr");
     const std::string oF = opts.getString("ofreedoms", "freedoms,reduced=1");
     opts.rejectUnused();
     const std::string kName = "stiffness '" + K.id + "'";
-    const structures::Reduction r = method == "guyan"
-                                        ? structures::guyan(K.asSparse(), M.asSparse(), kept, kName)
-                                        : structures::craigBampton(K.asSparse(), M.asSparse(), kept, nmodes, kName,
-                                                                   "mass '" + M.id + "'");
+    const std::string mName = "mass '" + M.id + "'";
+    const structures::Reduction r =
+        method == "guyan" ? structures::guyan(K.asSparse(), M.asSparse(), kept, kName)
+        : method == "cb"  ? structures::craigBampton(K.asSparse(), M.asSparse(), kept, nmodes, kName, mName)
+                          : structures::branchModes(K.asSparse(), M.asSparse(), kept, nroot, nmodes, kName, mName);
     auto& os = *ctx.out;
-    os << "reduce: " << (method == "guyan" ? "Guyan" : "Craig-Bampton") << ", " << K.rows() << " freedoms to " << r.K.rows()
-       << " (" << kept.size() << (method == "guyan" ? " retained" : " boundary") << " freedoms";
-    if (method == "cb") os << " and " << nmodes << " fixed-interface modes";
-    os << ")\n";
+    if (method == "branch") {
+      os << "reduce: branch modes, " << K.rows() << " freedoms to " << r.K.rows() << " (" << nroot << " root modes, "
+         << nmodes << " clamped modes of the " << kept.size() << "-freedom branch)\n";
+      for (Eigen::Index j = 0; j < r.rootLambda.size(); ++j) {
+        char line[120];
+        std::snprintf(line, sizeof line, "  root mode %3ld  %.10g Hz\n", long(j + 1), std::sqrt(std::max(0.0, r.rootLambda(j))) / (2 * M_PI));
+        os << line;
+      }
+    } else {
+      os << "reduce: " << (method == "guyan" ? "Guyan" : "Craig-Bampton") << ", " << K.rows() << " freedoms to " << r.K.rows()
+         << " (" << kept.size() << (method == "guyan" ? " retained" : " boundary") << " freedoms";
+      if (method == "cb") os << " and " << nmodes << " fixed-interface modes";
+      os << ")\n";
+    }
     for (Index j = 0; j < r.interiorLambda.size(); ++j) {
       char line[120];
-      std::snprintf(line, sizeof line, "  interior mode %3ld  %.10g Hz\n", long(j + 1),
+      std::snprintf(line, sizeof line, method == "branch" ? "  branch mode %3ld  %.10g Hz\n" : "  interior mode %3ld  %.10g Hz\n", long(j + 1),
                     std::sqrt(std::max(0.0, r.interiorLambda(j))) / (2 * M_PI));
       os << line;
     }
     db::Freedoms fk;
-    for (Index i : kept) fk.freedoms.push_back(ns.freedoms->freedoms[size_t(i)]);
+    if (method != "branch")
+      for (Index i : kept) fk.freedoms.push_back(ns.freedoms->freedoms[size_t(i)]);
     auto put = [&](const std::string& id, db::ObjectPtr o) {
       os << "  " << id << ": " << o->describe() << '\n';
       ctx.database.put(db::MatrixId::parse(id, call.loc), std::move(o));
@@ -126,7 +140,7 @@ void ReduceCommand::run(const lang::CommandCall& call, Context& ctx) {
     put(oT, std::make_shared<db::Matrix>(r.T));
     put(oK, std::make_shared<db::Matrix>(r.K));
     put(oM, std::make_shared<db::Matrix>(r.M));
-    put(oF, std::make_shared<db::Freedoms>(fk));
+    if (method != "branch") put(oF, std::make_shared<db::Freedoms>(fk));
   } catch (Error& e) {
     if (!e.where().known()) throw Error("reduce: " + std::string(e.what()), call.loc);
     throw;

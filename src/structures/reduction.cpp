@@ -116,4 +116,38 @@ Reduction craigBampton(const SpMat& K, const SpMat& M, const std::vector<Index>&
   return r;
 }
 
+Reduction branchModes(const SpMat& K, const SpMat& M, const std::vector<Index>& branch, int nroot, int nbranch,
+                      const std::string& stifName, const std::string& massName) {
+  checkModel(K, M, stifName);
+  const Index n = K.rows();
+  const Partition p = partition(n, branch, "branch");  // p.kept = branch interior, p.other = root
+  if (p.other.empty()) throw Error("branch modes: every freedom is in the branch; the root is empty");
+  const Index nA = Index(p.other.size());
+  if (nroot < 1 || nroot > nA)
+    throw Error("branch modes: " + std::to_string(nroot) + " root modes asked for, but the root has " + std::to_string(nA) + " freedoms");
+  // Craig-Bampton of the whole model with the root as boundary: the branch interior
+  // becomes its clamped modes, the root stays physical with B's Guyan terms added (H.20, H.21).
+  Reduction cb = craigBampton(K, M, p.other, nbranch, stifName, massName);
+  const MatrixXd Kaa = cb.K.bottomRightCorner(nA, nA), Maa = cb.M.bottomRightCorner(nA, nA);
+  VibrationOptions o;
+  o.nmodes = nroot;
+  o.stifName = stifName + " (root with the branch Guyan-reduced, A+)";
+  o.massName = massName + " (root with the branch Guyan-reduced, A+)";
+  // A+ may be free: the dense solver takes its rigid-body modes as they come.
+  const VibrationResult root = vibrationDense(Kaa, Maa, o);
+  // S maps (root modes, branch modes) to CB's (branch modes, root freedoms), eq. H.28.
+  MatrixXd S = MatrixXd::Zero(nbranch + nA, nroot + nbranch);
+  S.bottomLeftCorner(nA, nroot) = root.phi;
+  S.topRightCorner(nbranch, nbranch) = MatrixXd::Identity(nbranch, nbranch);
+  Reduction r;
+  r.T = cb.T * S;
+  r.K = S.transpose() * cb.K * S;
+  r.M = S.transpose() * cb.M * S;
+  r.K = 0.5 * (r.K + r.K.transpose()).eval();
+  r.M = 0.5 * (r.M + r.M.transpose()).eval();
+  r.interiorLambda = cb.interiorLambda;
+  r.rootLambda = root.lambda;
+  return r;
+}
+
 }  // namespace flaps::structures

@@ -113,3 +113,53 @@ TEST(Reduction, BadRetainedSets) {
         << e.what();
   }
 }
+
+TEST(Reduction, BranchModesHaveNoStiffnessCouplingAndConverge) {
+  const auto f = wing();
+  // The branch: the outboard part of the wing (span stations 7-9, beyond the interface at 6).
+  std::vector<Index> branch;
+  for (size_t r = 0; r < f.freedoms.freedoms.size(); ++r)
+    if (f.freedoms.freedoms[r].node / 1000 >= 7) branch.push_back(Index(r));
+  const Index nb = Index(branch.size()), nA = f.K.rows() - nb;
+  fs::VibrationOptions o;
+  o.nmodes = 6;
+  const auto full = fs::vibrationDense(MatrixXd(f.K), MatrixXd(f.M), o);
+  double previous = 1e300;
+  for (int k : {2, 6, 12, int(nb)}) {
+    const auto b = fs::branchModes(f.K, f.M, branch, int(nA), k);
+    ASSERT_EQ(b.K.rows(), nA + k);
+    // The branch-mode property: K^ diagonal, its last k entries the clamped branch eigenvalues.
+    const double ks = b.K.cwiseAbs().maxCoeff();
+    MatrixXd off = b.K;
+    off.diagonal().setZero();
+    EXPECT_LT(off.cwiseAbs().maxCoeff(), 1e-9 * ks) << k;
+    for (int j = 0; j < k; ++j) EXPECT_NEAR(b.K(nA + j, nA + j) / b.interiorLambda(j), 1.0, 1e-9) << k;
+    // Mass: identity blocks, coupled only between the two sets.
+    EXPECT_LT((b.M.topLeftCorner(nA, nA) - MatrixXd::Identity(nA, nA)).cwiseAbs().maxCoeff(), 1e-9) << k;
+    EXPECT_LT((b.M.bottomRightCorner(k, k) - MatrixXd::Identity(k, k)).cwiseAbs().maxCoeff(), 1e-9) << k;
+    // The branch's clamped modes move the branch only.
+    for (int j = 0; j < k; ++j)
+      for (Index i = 0; i < f.K.rows(); ++i)
+        if (std::find(branch.begin(), branch.end(), i) == branch.end()) {
+          EXPECT_EQ(b.T(i, nA + j), 0.0);
+        }
+    const auto red = fs::vibrationDense(b.K, b.M, o);
+    double err = 0;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_GE(red.lambda(j), full.lambda(j) * (1 - 1e-10)) << k;
+      err = std::max(err, red.lambda(j) / full.lambda(j) - 1);
+    }
+    EXPECT_LE(err, previous * (1 + 1e-9) + 1e-12) << k;
+    previous = err;
+    if (k == nb) {
+      EXPECT_LT(err, 1e-9);
+    }
+  }
+  // Fewer root modes: still upper bounds of the full model's frequencies.
+  const auto b = fs::branchModes(f.K, f.M, branch, 10, 6);
+  EXPECT_EQ(b.K.rows(), 16);
+  const auto red = fs::vibrationDense(b.K, b.M, o);
+  for (int j = 0; j < 6; ++j) EXPECT_GE(red.lambda(j), full.lambda(j) * (1 - 1e-10)) << j;
+  EXPECT_LT(red.lambda(0) / full.lambda(0) - 1, 1e-3);
+  EXPECT_THROW(fs::branchModes(f.K, f.M, branch, 0, 6), flaps::Error);
+}
