@@ -113,6 +113,12 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   if (method == "auto") method = (n > 1000 && (K.sparse || M.sparse || n > 3000)) ? "sparse" : "dense";
   if (method != "dense" && method != "sparse")
     throw Error("eigen: method=" + method + ": use dense, sparse or auto", opts.call().loc);
+  // A dense n x n copy of a large nodal model would not fit in memory (50,000
+  // freedoms: 20 GB per matrix); say so instead of failing in the allocator.
+  if (method == "dense" && n > 20000)
+    throw Error("eigen: method=dense with " + std::to_string(n) + " freedoms needs " + std::to_string(n / 1000 * n / 1000 * 8 / 1000) +
+                    " GB per matrix; use method=sparse",
+                opts.call().loc);
   if (band.empty() && (vo.nmodes < 1 || vo.nmodes > n))
     throw Error("eigen: nmodes=" + std::to_string(vo.nmodes) + " must be 1 to " + std::to_string(n), opts.call().loc);
   structures::VibrationResult r = method == "dense" ? structures::vibrationDense(K.asDense(), M.asDense(), vo)
@@ -210,6 +216,9 @@ void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealI
 void buckling(const RealInput& K, const RealInput& Kg, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
   const int nmodes = int(opts.getInt("nmodes", 10));
   opts.rejectUnused();
+  if (K.rows() > 5000)
+    throw Error("eigen: buckling is solved dense; reduce the " + std::to_string(K.rows()) + "-freedom model first (reduce, or modes and alge)",
+                opts.call().loc);
   if (Kg.rows() != K.rows() || Kg.cols() != K.cols())
     throw Error("eigen: the geometric stiffness '" + Kg.id + "' is " + std::to_string(Kg.rows()) + " by " +
                     std::to_string(Kg.cols()) + " but the stiffness '" + K.id + "' is " + std::to_string(K.rows()) + " by " +

@@ -201,3 +201,42 @@ TEST(Modes, LocalSystemsRotateTranslationsAndRotations) {
   // An unknown coordinate system.
   EXPECT_THROW(fs::rigidBodyModes(nodes, fr, {}, ref), flaps::Error);
 }
+
+TEST(Buckling, CantileverColumnMatchesEuler) {
+  // A cantilever column of 40 cubic beam elements (lateral w and slope per node, clamped at
+  // the root) under an axial compression P: K the bending stiffness, Kg the geometric
+  // stiffness of a unit compressive load (consistent, from the same cubic shapes).
+  // The load factors are P_k = (2k - 1)^2 pi^2 EI / (4 L^2).
+  const int ne = 40;
+  const double L = 100, EI = 2.5e6, le = L / ne;
+  const int n = 2 * ne;
+  MatrixXd K = MatrixXd::Zero(n, n), Kg = MatrixXd::Zero(n, n);
+  Eigen::Matrix4d ke, kg;
+  const double l2 = le * le;
+  ke << 12, 6 * le, -12, 6 * le, 6 * le, 4 * l2, -6 * le, 2 * l2, -12, -6 * le, 12, -6 * le, 6 * le, 2 * l2, -6 * le, 4 * l2;
+  ke *= EI / (l2 * le);
+  kg << 36, 3 * le, -36, 3 * le, 3 * le, 4 * l2, -3 * le, -l2, -36, -3 * le, 36, -3 * le, 3 * le, -l2, -3 * le, 4 * l2;
+  kg *= -1.0 / (30 * le);  // compression softens: K + lambda Kg
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        const int ga = 2 * e + a - 2, gb = 2 * e + b - 2;  // node 0 (the root) is clamped
+        if (ga < 0 || gb < 0) continue;
+        K(ga, gb) += ke(a, b);
+        Kg(ga, gb) += kg(a, b);
+      }
+  const auto r = fs::bucklingDense(K, Kg, 3);
+  ASSERT_EQ(r.lambda.size(), 3);
+  for (int k = 1; k <= 3; ++k) {
+    const double euler = std::pow((2 * k - 1) * M_PI, 2) * EI / (4 * L * L);
+    EXPECT_NEAR(r.lambda(k - 1) / euler, 1.0, 2e-6 * k * k) << k;
+  }
+  // A geometric stiffness that does not match the stiffness is an error naming both.
+  try {
+    fs::bucklingDense(K, MatrixXd::Zero(3, 3), 1, "stiffness 'K'", "geometric stiffness 'KG'");
+    FAIL();
+  } catch (const flaps::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness 'K' has 80 freedoms but geometric stiffness 'KG' has 3"), std::string::npos)
+        << e.what();
+  }
+}
