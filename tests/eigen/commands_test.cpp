@@ -87,6 +87,9 @@ TEST(EigenCommand, BadInputIsLocatedAndNamesTheMatrix) {
       {"eigen { stif=K, mass=nothere }\n", "nothere"},
       {"gyro { freedoms=\"freedoms,set=1\", nodes=K, node=1{orient=(0,0,1)} }\n", "not nodes"},
       {"reduce { stif=K, mass=M, freedoms=\"freedoms,set=1\", retain=(9/tz) }\n", "lists 2 freedoms but the stiffness 'K' has 3"},
+      {"gyro { freedoms=\"freedoms,set=1\", nodes=K, node=1{orient=(0,0,1), spinn=3} }\n", "did you mean 'spin'"},
+      {"gyro { freedoms=\"freedoms,set=1\", nodes=K, node=1{spin=3} }\n", "needs orient=(x, y, z)"},
+      {"eigen { stif=K, mass=M, method=qr }\n", "method=qr: use dense, sparse or auto"},
   };
   for (const auto& c : cases) {
     const auto r = runApex(dir.path(), deck(c.body));

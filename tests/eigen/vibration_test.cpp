@@ -221,6 +221,18 @@ TEST(Vibration, BadInputNamesTheMatrix) {
   Ka.coeffRef(3, 9) += 1e3;
   EXPECT_THROW(fs::vibrationSparse(Ka, f.M, o), flaps::Error);
   EXPECT_THROW(fs::vibrationDense(MatrixXd(Ka), MatrixXd(f.M), o), flaps::Error);
+  // Non-finite elements.
+  fs::SpMat Knan = f.K;
+  Knan.coeffRef(5, 5) = std::nan("");
+  for (bool dense : {false, true}) {
+    try {
+      if (dense) fs::vibrationDense(MatrixXd(Knan), MatrixXd(f.M), o);
+      else fs::vibrationSparse(Knan, f.M, o);
+      FAIL() << "no error for a NaN";
+    } catch (const flaps::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("stiffness 'KAA' has non-finite elements"), std::string::npos) << e.what();
+    }
+  }
   // An indefinite stiffness at a negative shift.
   fs::SpMat Kn = f.K;
   for (int i = 0; i < Kn.rows(); ++i) Kn.coeffRef(i, i) -= 1e9;
