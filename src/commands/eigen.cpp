@@ -53,10 +53,13 @@ void checkFreedoms(const std::optional<std::string>& set, Index n, const std::st
   if (!set) return;
   const auto found = ctx.database.select(db::MatrixId::parse("freedoms,set=" + *set, loc));
   if (found.empty()) return;
-  auto f = std::dynamic_pointer_cast<const db::Freedoms>(found.front().object);
-  if (f && Index(f->freedoms.size()) != n)
+  // A freedoms object, or a matrix (node, component) as decks write them.
+  Index count = -1;
+  if (auto f = std::dynamic_pointer_cast<const db::Freedoms>(found.front().object)) count = Index(f->freedoms.size());
+  else if (auto m = std::dynamic_pointer_cast<const db::Matrix>(found.front().object); m && m->cols() == 2) count = m->rows();
+  if (count >= 0 && count != n)
     throw Error("eigen: the stiffness '" + kId + "' has " + std::to_string(n) + " freedoms but freedoms,set=" + *set + " lists " +
-                    std::to_string(f->freedoms.size()) + ": the matrices do not belong to this nodal set",
+                    std::to_string(count) + ": the matrices do not belong to this nodal set",
                 loc);
 }
 
@@ -104,10 +107,18 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   const lang::Option* reduceOpt = opts.find("reduce");
   if (reduceOpt && !reduceOpt->value) lang::fail(*reduceOpt, "eigen: reduce= needs the name of the matrices to reduce (e.g. genforce)");
   std::string method = opts.getString("method", "auto");
+  const std::string oreduce = opts.getString("oreduce", "");
+  opts.rejectUnused();
   const Index n = K.rows();
   if (method == "auto") method = (n > 1000 && (K.sparse || M.sparse || n > 3000)) ? "sparse" : "dense";
   if (method != "dense" && method != "sparse")
     throw Error("eigen: method=" + method + ": use dense, sparse or auto", opts.call().loc);
+  // A dense n x n copy of a large nodal model would not fit in memory (50,000
+  // freedoms: 20 GB per matrix); say so instead of failing in the allocator.
+  if (method == "dense" && n > 20000)
+    throw Error("eigen: method=dense with " + std::to_string(n) + " freedoms needs " + std::to_string(n / 1000 * n / 1000 * 8 / 1000) +
+                    " GB per matrix; use method=sparse",
+                opts.call().loc);
   if (band.empty() && (vo.nmodes < 1 || vo.nmodes > n))
     throw Error("eigen: nmodes=" + std::to_string(vo.nmodes) + " must be 1 to " + std::to_string(n), opts.call().loc);
   structures::VibrationResult r = method == "dense" ? structures::vibrationDense(K.asDense(), M.asDense(), vo)
@@ -128,7 +139,6 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
                   opts.call().loc);
     for (int j = 0; j < nrbm; ++j) r.lambda(j) = 0;
   }
-  opts.rejectUnused();
 
   MatrixXd gm, gk;
   if (K.sparse || M.sparse || method == "sparse") {
@@ -162,7 +172,7 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   put(ctx, out.freqs, std::make_shared<db::Matrix>(MatrixXd(freqs)));
   put(ctx, out.gm, std::make_shared<db::Matrix>(gm));
   put(ctx, out.gk, std::make_shared<db::Matrix>(gk));
-  if (reduceOpt) reduceMatrices(*reduceOpt->value, opts.getString("oreduce", ""), r.phi, ctx);
+  if (reduceOpt) reduceMatrices(*reduceOpt->value, oreduce, r.phi, ctx);
 }
 
 void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealInput>& V, const std::optional<RealInput>& G,
@@ -206,6 +216,9 @@ void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealI
 void buckling(const RealInput& K, const RealInput& Kg, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
   const int nmodes = int(opts.getInt("nmodes", 10));
   opts.rejectUnused();
+  if (K.rows() > 5000)
+    throw Error("eigen: buckling is solved dense; reduce the " + std::to_string(K.rows()) + "-freedom model first (reduce, or modes and alge)",
+                opts.call().loc);
   if (Kg.rows() != K.rows() || Kg.cols() != K.cols())
     throw Error("eigen: the geometric stiffness '" + Kg.id + "' is " + std::to_string(Kg.rows()) + " by " +
                     std::to_string(Kg.cols()) + " but the stiffness '" + K.id + "' is " + std::to_string(K.rows()) + " by " +

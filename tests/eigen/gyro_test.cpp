@@ -168,3 +168,75 @@ TEST(Buckling, LoadFactorsMakeTheStiffnessSingular) {
     EXPECT_LT((K * r.phi.col(j) + r.lambda(j) * Kg * r.phi.col(j)).norm(), 1e-9 * K.norm());
   }
 }
+
+TEST(Modes, LocalSystemsRotateTranslationsAndRotations) {
+  // Two nodes, one in a rotated system: its rigid-body rows are the basic ones rotated,
+  // and transformModes goes there and back.
+  flaps::db::Nodes nodes;
+  nodes.nodes.push_back({1, 0.0, 0.0, 0.0, 0, 0});
+  nodes.nodes.push_back({2, 10.0, 2.0, -1.0, 4, 0});
+  flaps::db::Freedoms fr;
+  for (int n = 1; n <= 2; ++n)
+    for (int d = 1; d <= 6; ++d) fr.freedoms.push_back({n, d});
+  flaps::db::CoordSystem cs;
+  cs.number = 4;
+  cs.axes = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -1, 0.5).normalized()).toRotationMatrix();
+  flaps::db::Nodes basicNodes = nodes;
+  basicNodes.nodes[1].coordSystem = 0;
+  const Eigen::Vector3d ref(1, 2, 3);
+  const MatrixXd rbBasic = fs::rigidBodyModes(basicNodes, fr, {}, ref);
+  const MatrixXd rbLocal = fs::rigidBodyModes(nodes, fr, {cs}, ref);
+  // Node 2's translation under rotation theta about x through ref: theta x (p - ref).
+  EXPECT_NEAR(rbBasic(7, 3), -(-1.0 - 3.0), 1e-14);  // ty from rx: (e_x x (9, 0, -4))_y = 4
+  EXPECT_NEAR(rbBasic(8, 3), 0.0, 1e-14);           // tz from rx: (e_x x arm)_z = arm_y = 0
+  const MatrixXd moved = fs::transformModes(rbBasic, nodes, fr, {cs}, true);
+  EXPECT_LT((moved - rbLocal).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((moved.topRows(6) - rbBasic.topRows(6)).cwiseAbs().maxCoeff(), 0.0 + 1e-300);
+  const MatrixXd back = fs::transformModes(moved, nodes, fr, {cs}, false);
+  EXPECT_LT((back - rbBasic).cwiseAbs().maxCoeff(), 1e-13);
+  // An incomplete triple at a node in a local system is an error.
+  flaps::db::Freedoms partial = fr;
+  partial.freedoms.erase(partial.freedoms.begin() + 7);  // node 2 ty
+  EXPECT_THROW(fs::transformModes(MatrixXd::Zero(11, 6), nodes, partial, {cs}, true), flaps::Error);
+  // An unknown coordinate system.
+  EXPECT_THROW(fs::rigidBodyModes(nodes, fr, {}, ref), flaps::Error);
+}
+
+TEST(Buckling, CantileverColumnMatchesEuler) {
+  // A cantilever column of 40 cubic beam elements (lateral w and slope per node, clamped at
+  // the root) under an axial compression P: K the bending stiffness, Kg the geometric
+  // stiffness of a unit compressive load (consistent, from the same cubic shapes).
+  // The load factors are P_k = (2k - 1)^2 pi^2 EI / (4 L^2).
+  const int ne = 40;
+  const double L = 100, EI = 2.5e6, le = L / ne;
+  const int n = 2 * ne;
+  MatrixXd K = MatrixXd::Zero(n, n), Kg = MatrixXd::Zero(n, n);
+  Eigen::Matrix4d ke, kg;
+  const double l2 = le * le;
+  ke << 12, 6 * le, -12, 6 * le, 6 * le, 4 * l2, -6 * le, 2 * l2, -12, -6 * le, 12, -6 * le, 6 * le, 2 * l2, -6 * le, 4 * l2;
+  ke *= EI / (l2 * le);
+  kg << 36, 3 * le, -36, 3 * le, 3 * le, 4 * l2, -3 * le, -l2, -36, -3 * le, 36, -3 * le, 3 * le, -l2, -3 * le, 4 * l2;
+  kg *= -1.0 / (30 * le);  // compression softens: K + lambda Kg
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        const int ga = 2 * e + a - 2, gb = 2 * e + b - 2;  // node 0 (the root) is clamped
+        if (ga < 0 || gb < 0) continue;
+        K(ga, gb) += ke(a, b);
+        Kg(ga, gb) += kg(a, b);
+      }
+  const auto r = fs::bucklingDense(K, Kg, 3);
+  ASSERT_EQ(r.lambda.size(), 3);
+  for (int k = 1; k <= 3; ++k) {
+    const double euler = std::pow((2 * k - 1) * M_PI, 2) * EI / (4 * L * L);
+    EXPECT_NEAR(r.lambda(k - 1) / euler, 1.0, 2e-6 * k * k) << k;
+  }
+  // A geometric stiffness that does not match the stiffness is an error naming both.
+  try {
+    fs::bucklingDense(K, MatrixXd::Zero(3, 3), 1, "stiffness 'K'", "geometric stiffness 'KG'");
+    FAIL();
+  } catch (const flaps::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness 'K' has 80 freedoms but geometric stiffness 'KG' has 3"), std::string::npos)
+        << e.what();
+  }
+}
