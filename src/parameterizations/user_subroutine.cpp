@@ -105,7 +105,10 @@ struct PoleBook {
     dirty = false;
     last = std::chrono::steady_clock::now();
   }
-  ~PoleBook() { write(); }
+  ~PoleBook() {
+    gDiagnostics = nullptr;  // the job's streams are gone by now
+    write();
+  }
 };
 PoleBook& poleBook() {
   static PoleBook b;
@@ -254,9 +257,14 @@ extern "C" int hostParval(void* c, const char* name, long len, int external, dou
   auto& st = *static_cast<CallState*>(c);
   try {
     const std::string n = nameOf(name, len);
-    Ad a = parameterAd(st, n, external != 0);
-    if (st.record) st.record->reads.insert(n);
-    st.read.emplace(n + (external ? "@ext" : ""), a);
+    // The calls for derivatives read the same parameters again: look each up once.
+    const std::string key = external ? n + "@ext" : n;
+    auto it = st.read.find(key);
+    if (it == st.read.end()) {
+      it = st.read.emplace(key, parameterAd(st, n, external != 0)).first;
+      if (st.record) st.record->reads.insert(n);
+    }
+    const Ad& a = it->second;
     cplx v = a.value();
     if (st.direction >= 0) v += st.t * a.d(static_cast<size_t>(st.direction));
     value[0] = v.real();
@@ -522,6 +530,16 @@ UserSubroutineMatrix::UserSubroutineMatrix(UserSource source, ParameterizedPtr n
   setComplex(c);
 }
 
+const std::string& UserSubroutineMatrix::crashMessage(const LoadedCode& lc) const {
+  std::lock_guard<std::mutex> g(loadMutex());
+  if (crash_.empty())
+    crash_ = "user subroutine " + entry_ + " (" + (src_.origin.dataBlock ? "data block \"" : "file \"") +
+             src_.origin.name + "\", " + (src_.origin.file.empty() ? src_.origin.name : src_.origin.file) + " line " +
+             std::to_string(src_.origin.firstLine - 1 + std::max(1, lc.signature.line)) +
+             ") crashed while evaluating matrix " + output_;
+  return crash_;
+}
+
 LoadedCode& UserSubroutineMatrix::code() const {
   std::lock_guard<std::mutex> g(loadMutex());
   if (!code_) {
@@ -576,11 +594,7 @@ ActiveDerivatives UserSubroutineMatrix::run(const ParameterTable& table, const P
     }
   }
 
-  const std::string crash = "user subroutine " + entry_ + " (" +
-                            (src_.origin.dataBlock ? "data block \"" : "file \"") + src_.origin.name + "\", " +
-                            (src_.origin.file.empty() ? src_.origin.name : src_.origin.file) + " line " +
-                            std::to_string(src_.origin.firstLine - 1 + std::max(1, lc.signature.line)) +
-                            ") crashed while evaluating matrix " + output_;
+  const std::string& crash = crashMessage(lc);
   auto failed = [&](const CallState& st) {
     return Error("user subroutine " + entry_ + " (matrix " + output_ + "): " + st.error + " (at " + pointText(st) + ")");
   };

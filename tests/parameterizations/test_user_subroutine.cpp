@@ -520,6 +520,32 @@ TEST_F(UserJob, CompileErrorNamesTheDeckLine) {
   EXPECT_FALSE(leftovers());
 }
 
+// A subroutine matrix where any matrix is read: print{m{p=v}}, alge on it (parameterized
+// result), alge evaluating it.
+TEST_F(UserJob, UsableInAlgeAndPrint) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "param { o = Z, size = 2, code = mk, w(Weight) = 3 }\n"
+      "alge { Y = Z * 2 }\n"
+      "print { Y{w=5} }\n"
+      "alge { X = Z{w=1.5} }\n"
+      "print { X }\n"
+      "end\n"
+      "mk {{\n"
+      "      subroutine mk(nr, a)\n"
+      "      integer nr\n"
+      "      real a(nr, *)\n"
+      "      a(1,1) = getpar('w')\n"
+      "      a(2,1) = getpar('w')**2\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Y: 2 by 2 real parameterized (w)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1)   1.000000e+01"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2)   5.000000e+01"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2)   2.250000e+00"), std::string::npos) << r.out;
+}
+
 // apex links libgfortran itself (LAPACK): STOP must still end only the command.
 TEST_F(UserJob, StopInFortranIsAnErrorNotAnExit) {
   NEED_COMPILERS();

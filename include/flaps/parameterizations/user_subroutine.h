@@ -91,6 +91,7 @@ class UserSubroutineMatrix : public ParameterizedMatrix {
 
  private:
   LoadedCode& code() const;
+  const std::string& crashMessage(const LoadedCode& lc) const;
 
   UserSource src_;
   std::string entry_;
@@ -101,6 +102,7 @@ class UserSubroutineMatrix : public ParameterizedMatrix {
   std::vector<std::string> reads_;
   std::map<std::string, ParameterizedPtr> fetched_;
   mutable std::shared_ptr<LoadedCode> code_;
+  mutable std::string crash_;  // what the crash handler prints
 };
 
 // Where warnings about control-law poles go: *stream when set (the job's err stream, which
