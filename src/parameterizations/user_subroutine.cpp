@@ -599,7 +599,16 @@ ActiveDerivatives UserSubroutineMatrix::run(const ParameterTable& table, const P
     return Error("user subroutine " + entry_ + " (matrix " + output_ + "): " + st.error + " (at " + pointText(st) + ")");
   };
 
+  // A subroutine that fetches a matrix made by itself would wait for its own lock.
+  thread_local std::set<const LoadedCode*> running;
+  if (running.count(&lc))
+    throw Error("user subroutine " + entry_ + " (matrix " + output_ + ") is called again while it runs (it "
+                "fetches a matrix made by the same code); that recursion is not supported");
   std::lock_guard<std::mutex> guard(lc.lock);
+  struct Running {
+    const LoadedCode* lc;
+    ~Running() { running.erase(lc); }
+  } mark{*running.insert(&lc).first};
   CallState st;
   st.self = this;
   st.table = &table;
