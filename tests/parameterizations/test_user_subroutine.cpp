@@ -546,6 +546,32 @@ TEST_F(UserJob, UsableInAlgeAndPrint) {
   EXPECT_NE(r.out.find("2)   2.250000e+00"), std::string::npos) << r.out;
 }
 
+// 10.15.4's stab12 example: size from a matrix id with attributes, extra rows and columns,
+// parameters defined in o=name{...}, the two-argument form subroutine usrtf(n, t).
+TEST_F(UserJob, ManualSizeExtraExample) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "import { km }\n"
+      "param { code=usrtf, size=\"stif,set=F002\", extra=2,\n"
+      "        o=Cont { gain(Control-Law Gain)[0:10] = 1, phase(Control-Law Phase)[-60:60] = 0.3 } }\n"
+      "print { Cont{gain=2, phase=0} }\n"
+      "end\n"
+      "km {{\n%%MatrixMarket matrix array real general\n% mid: stif,set=F002\n2 2\n1\n0\n0\n1\n}}\n"
+      "usrtf {{\n"
+      "      subroutine usrtf (n, t)\n"
+      "      complex t(n,n)\n"
+      "      t(n,n) = getpar('gain')*cexp(cmplx(0.0, parval('phase')))\n"
+      "      t(1,1) = n\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 0) << r.err;
+  // stif's 2 by 2 plus 2: a 4 by 4 matrix, n = 4 rows.
+  EXPECT_NE(r.out.find("Cont: 4 by 4 complex parameterized (gain, phase) by Fortran subroutine usrtf"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("1)  ( 4.000000e+00, 0.000000e+00)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("( 2.000000e+00, 0.000000e+00)"), std::string::npos) << r.out;
+}
+
 // apex links libgfortran itself (LAPACK): STOP must still end only the command.
 TEST_F(UserJob, StopInFortranIsAnErrorNotAnExit) {
   NEED_COMPILERS();
