@@ -784,7 +784,12 @@ std::shared_ptr<LoadedCode> loadUserCode(const UserSource& src) {
     {
       std::ofstream w(fs::path(dir) / wrapper);
       w << "#include \"flaps/usersub.h\"\nusing namespace flaps::usersub;\n";
-      w << "#line " << o.firstLine << " \"" << (o.file.empty() ? o.name : o.file) << "\"\n" << src.text;
+      std::string name;
+      for (char c : o.file.empty() ? o.name : o.file) {
+        if (c == '"' || c == '\\') name += '\\';
+        name += c;
+      }
+      w << "#line " << o.firstLine << " \"" << name << "\"\n" << src.text;
       if (!src.text.empty() && src.text.back() != '\n') w << '\n';
       w << "#line 1 \"flaps-signature-check\"\n"
         << "extern \"C\" void flaps_usersub_bind(const flaps_usersub_host* h) { flaps::usersub::detail::host = h; }\n"
