@@ -667,7 +667,7 @@ ActiveDerivatives UserSubroutineMatrix::run(const ParameterTable& table, const P
       if (!varies) continue;
       const std::string& an = table.actives()[j];
       const auto& p = table.get(an);
-      double scale = std::max(std::abs(p.value.real()), 1e-3);
+      double scale = std::max(std::abs(p.value.real()), 0.1);
       if (p.min && p.max) scale = std::max(scale, 1e-2 * std::abs(*p.max - *p.min) / p.factor());
       const double h = kStep * scale;
       const Eigen::MatrixXcd d1 = (call(int(j), h) - call(int(j), -h)) / (2.0 * h);

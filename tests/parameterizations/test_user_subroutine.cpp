@@ -2,7 +2,7 @@
 // loaded with dlopen and evaluated as parameterized matrices.
 //  - the same control law as Fortran (central differences), C++ (AD) and an element equation:
 //    values equal, derivatives against the element equation's exact AD and against central
-//    differences of the values (1e-7), the Fortran route's error measured;
+//    differences of the values (1e-7), the Fortran route's error measured (below 1e-9);
 //  - the appendix-B routines: parval/getpar units, setpar, fetch (the offset idiom), matvij,
 //    denom2-4 (poles, a vanishing denominator), STOP;
 //  - the savefile round trip (the source travels with the recipe);
@@ -128,6 +128,7 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
   for (const auto& dep : {"g", "sigma", "freq", "vtas"})
     EXPECT_NE(std::find(f->dependsOn().begin(), f->dependsOn().end(), dep), f->dependsOn().end()) << dep;
   double worstFortran = 0.0;
+  std::string worstWhere;
   // A start (vtas 0), a point near the crossing and a decaying one; vtas internal in/s, freq rad/s.
   for (const auto& x : std::vector<std::vector<double>>{{0.0, 40.0, 0.0, 1.0}, {3400.0, 55.0, 0.01, 0.5},
                                                         {6000.0, 80.0, -0.2, 2.0}}) {
@@ -140,8 +141,11 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
       const double scale = std::max(re.dActive[j].norm(), 1e-12);
       EXPECT_LT((rc.dActive[j] - re.dActive[j]).norm(), 1e-13 * scale + 1e-16) << "C++ d/d" << t.actives()[j];
       const double err = (rf.dActive[j] - re.dActive[j]).norm() / scale;
-      EXPECT_LT(err, 1e-7) << "Fortran d/d" << t.actives()[j] << "\n" << rf.dActive[j] << "\nexact\n" << re.dActive[j];
-      if (re.dActive[j].norm() > 0) worstFortran = std::max(worstFortran, err);
+      EXPECT_LT(err, 1e-9) << "Fortran d/d" << t.actives()[j] << "\n" << rf.dActive[j] << "\nexact\n" << re.dActive[j];
+      if (re.dActive[j].norm() > 0 && err > worstFortran) {
+        worstFortran = err;
+        worstWhere = "d/d" + t.actives()[j] + " at vtas " + std::to_string(x[0]) + " in/s";
+      }
       // Independent of either: central differences of the values.
       std::vector<double> a = x, b = x;
       const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
@@ -157,7 +161,7 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
     }
   }
   std::cout << "Fortran central-difference derivatives: worst relative error against exact AD " << worstFortran
-            << '\n';
+            << " (" << worstWhere << ")\n";
 }
 
 TEST(UserSubroutine, EvaluateAtValuesAndRealDatatype) {

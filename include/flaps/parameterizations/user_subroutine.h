@@ -16,9 +16,9 @@
 //    gradient, x(t) = x + t dx/da_j (parameter values from the parameter engine's AD, the
 //    nominal matrix and fetched matrices from their recipes), and
 //        D(h) = (A(h) - A(-h)) / 2h,   dA/da_j = (4 D(h/2) - D(h)) / 3   (Richardson),
-//    with h = 1e-3 max(|a_j|, 1e-2 (max - min), 1e-3) in internal units. The error is
+//    with h = 1e-3 max(|a_j|, 1e-2 (max - min), 0.1) in internal units. The error is
 //    O(h^4) truncation plus O(eps/h) rounding; measured against exact AD on the same law it
-//    is at worst 1.8e-8 relative (tests/parameterizations/test_user_subroutine.cpp). An active
+//    is at worst 7.8e-11 relative (tests/parameterizations/test_user_subroutine.cpp). An active
 //    none of whose inputs vary costs no call; the others cost four calls each.
 //
 // Control-law singularities (7.8.1, B.1.5): every denominator evaluated with denom2-4 is
