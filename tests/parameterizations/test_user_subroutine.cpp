@@ -2,7 +2,7 @@
 // loaded with dlopen and evaluated as parameterized matrices.
 //  - the same control law as Fortran (central differences), C++ (AD) and an element equation:
 //    values equal, derivatives against the element equation's exact AD and against central
-//    differences of the values (1e-7), the Fortran route's error measured;
+//    differences of the values (1e-7), the Fortran route's error measured (below 1e-9);
 //  - the appendix-B routines: parval/getpar units, setpar, fetch (the offset idiom), matvij,
 //    denom2-4 (poles, a vanishing denominator), STOP;
 //  - the savefile round trip (the source travels with the recipe);
@@ -128,6 +128,7 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
   for (const auto& dep : {"g", "sigma", "freq", "vtas"})
     EXPECT_NE(std::find(f->dependsOn().begin(), f->dependsOn().end(), dep), f->dependsOn().end()) << dep;
   double worstFortran = 0.0;
+  std::string worstWhere;
   // A start (vtas 0), a point near the crossing and a decaying one; vtas internal in/s, freq rad/s.
   for (const auto& x : std::vector<std::vector<double>>{{0.0, 40.0, 0.0, 1.0}, {3400.0, 55.0, 0.01, 0.5},
                                                         {6000.0, 80.0, -0.2, 2.0}}) {
@@ -140,8 +141,11 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
       const double scale = std::max(re.dActive[j].norm(), 1e-12);
       EXPECT_LT((rc.dActive[j] - re.dActive[j]).norm(), 1e-13 * scale + 1e-16) << "C++ d/d" << t.actives()[j];
       const double err = (rf.dActive[j] - re.dActive[j]).norm() / scale;
-      EXPECT_LT(err, 1e-7) << "Fortran d/d" << t.actives()[j] << "\n" << rf.dActive[j] << "\nexact\n" << re.dActive[j];
-      if (re.dActive[j].norm() > 0) worstFortran = std::max(worstFortran, err);
+      EXPECT_LT(err, 1e-9) << "Fortran d/d" << t.actives()[j] << "\n" << rf.dActive[j] << "\nexact\n" << re.dActive[j];
+      if (re.dActive[j].norm() > 0 && err > worstFortran) {
+        worstFortran = err;
+        worstWhere = "d/d" + t.actives()[j] + " at vtas " + std::to_string(x[0]) + " in/s";
+      }
       // Independent of either: central differences of the values.
       std::vector<double> a = x, b = x;
       const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
@@ -157,7 +161,7 @@ TEST(UserSubroutine, SameLawThreeWaysValuesAndDerivatives) {
     }
   }
   std::cout << "Fortran central-difference derivatives: worst relative error against exact AD " << worstFortran
-            << '\n';
+            << " (" << worstWhere << ")\n";
 }
 
 TEST(UserSubroutine, EvaluateAtValuesAndRealDatatype) {
@@ -518,6 +522,58 @@ TEST_F(UserJob, CompileErrorNamesTheDeckLine) {
   EXPECT_NE(r.err.find("deck.ax:7:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("does not compile; gfortran says"), std::string::npos) << r.err;
   EXPECT_FALSE(leftovers());
+}
+
+// A subroutine matrix where any matrix is read: print{m{p=v}}, alge on it (parameterized
+// result), alge evaluating it.
+TEST_F(UserJob, UsableInAlgeAndPrint) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "param { o = Z, size = 2, code = mk, w(Weight) = 3 }\n"
+      "alge { Y = Z * 2 }\n"
+      "print { Y{w=5} }\n"
+      "alge { X = Z{w=1.5} }\n"
+      "print { X }\n"
+      "end\n"
+      "mk {{\n"
+      "      subroutine mk(nr, a)\n"
+      "      integer nr\n"
+      "      real a(nr, *)\n"
+      "      a(1,1) = getpar('w')\n"
+      "      a(2,1) = getpar('w')**2\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("Y: 2 by 2 real parameterized (w)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1)   1.000000e+01"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2)   5.000000e+01"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2)   2.250000e+00"), std::string::npos) << r.out;
+}
+
+// 10.15.4's stab12 example: size from a matrix id with attributes, extra rows and columns,
+// parameters defined in o=name{...}, the two-argument form subroutine usrtf(n, t).
+TEST_F(UserJob, ManualSizeExtraExample) {
+  NEED_COMPILERS();
+  JobRun r = apex(
+      "import { km }\n"
+      "param { code=usrtf, size=\"stif,set=F002\", extra=2,\n"
+      "        o=Cont { gain(Control-Law Gain)[0:10] = 1, phase(Control-Law Phase)[-60:60] = 0.3 } }\n"
+      "print { Cont{gain=2, phase=0} }\n"
+      "end\n"
+      "km {{\n%%MatrixMarket matrix array real general\n% mid: stif,set=F002\n2 2\n1\n0\n0\n1\n}}\n"
+      "usrtf {{\n"
+      "      subroutine usrtf (n, t)\n"
+      "      complex t(n,n)\n"
+      "      t(n,n) = getpar('gain')*cexp(cmplx(0.0, parval('phase')))\n"
+      "      t(1,1) = n\n"
+      "      end\n"
+      "}}\n");
+  EXPECT_EQ(r.status, 0) << r.err;
+  // stif's 2 by 2 plus 2: a 4 by 4 matrix, n = 4 rows.
+  EXPECT_NE(r.out.find("Cont: 4 by 4 complex parameterized (gain, phase) by Fortran subroutine usrtf"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("1)  ( 4.000000e+00, 0.000000e+00)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("( 2.000000e+00, 0.000000e+00)"), std::string::npos) << r.out;
 }
 
 // apex links libgfortran itself (LAPACK): STOP must still end only the command.

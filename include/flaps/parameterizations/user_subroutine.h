@@ -16,9 +16,9 @@
 //    gradient, x(t) = x + t dx/da_j (parameter values from the parameter engine's AD, the
 //    nominal matrix and fetched matrices from their recipes), and
 //        D(h) = (A(h) - A(-h)) / 2h,   dA/da_j = (4 D(h/2) - D(h)) / 3   (Richardson),
-//    with h = 1e-3 max(|a_j|, 1e-2 (max - min), 1e-3) in internal units. The error is
+//    with h = 1e-3 max(|a_j|, 1e-2 (max - min), 0.1) in internal units. The error is
 //    O(h^4) truncation plus O(eps/h) rounding; measured against exact AD on the same law it
-//    is below 1e-9 relative (tests/parameterizations/test_user_subroutine.cpp). An active
+//    is at worst 7.8e-11 relative (tests/parameterizations/test_user_subroutine.cpp). An active
 //    none of whose inputs vary costs no call; the others cost four calls each.
 //
 // Control-law singularities (7.8.1, B.1.5): every denominator evaluated with denom2-4 is
@@ -91,6 +91,7 @@ class UserSubroutineMatrix : public ParameterizedMatrix {
 
  private:
   LoadedCode& code() const;
+  const std::string& crashMessage(const LoadedCode& lc) const;
 
   UserSource src_;
   std::string entry_;
@@ -101,6 +102,7 @@ class UserSubroutineMatrix : public ParameterizedMatrix {
   std::vector<std::string> reads_;
   std::map<std::string, ParameterizedPtr> fetched_;
   mutable std::shared_ptr<LoadedCode> code_;
+  mutable std::string crash_;  // what the crash handler prints
 };
 
 // Where warnings about control-law poles go: *stream when set (the job's err stream, which
