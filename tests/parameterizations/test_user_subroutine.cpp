@@ -76,7 +76,8 @@ const char* kLawC =
     "  a[0 + nr * 1] += g * getpar(\"vtas\") * 1e-3;\n"
     "}\n";
 const char* kLawE = "[] + g*2*8882.64*s/(s*s + 56.5487*s + 8882.64)";
-const char* kLawE12 = "[] + g*vtas*1e-3";
+// Element equations see internal values (in/s); getpar gives knots: vtas*KPIPS.
+const char* kLawE12 = "[] + g*vtas*KPIPS*1e-3";
 
 ParameterTable lawTable() {
   ParameterTable t;
