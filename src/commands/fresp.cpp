@@ -272,17 +272,9 @@ void writePlots(const study::OutputOptions& oo, const solutions::Solution& solut
 }  // namespace
 
 std::vector<lang::OptionInfo> FrespCommand::options() const {
-  return {{"id", "solution identifier (default fresp)"},
+  return study::withStudyOptions({
+          {"id", "solution identifier (default fresp)"},
           {"source", "id of an earlier solution whose matrices, rset, eset and nrbm are used"},
-          {"mass", "mass matrix M"},
-          {"stif", "stiffness matrix K"},
-          {"gyro", "gyroscopic matrix G"},
-          {"vdamp", "viscous damping matrix V"},
-          {"gaf", "generalized aerodynamic matrix Q(p, mach)"},
-          {"controls", "control-law matrix T"},
-          {"eset", "rows and columns to remove"},
-          {"rset", "rows and columns to retain"},
-          {"nrbm", "number of rigid-body modes"},
           {"force", "force vectors (from the force command): one excitation per column"},
           {"constrain", "generalized coordinates given a unit displacement, one excitation each"},
           {"nfreq", "number of frequencies of the sweep before refinement (default 201)"},
@@ -290,12 +282,7 @@ std::vector<lang::OptionInfo> FrespCommand::options() const {
           {"output", "outputs: gc<i> or parameters (output transformations); default every gc"},
           {"peak", "outputs whose peaks are located (default: every output, up to 10); none"},
           {"threads", "threads sharing the grid frequencies"},
-          {"print", "parameters to print; full, nogc"},
-          {"plot", "parameters written to the plot file"},
-          {"plotfile", "ESA plot file name"},
-          {"append", "append to an existing plot file"},
-          {"nosplit", "all cuts in one plot file"},
-          {"continuecuts", "continue cut numbering of existing plot files"}};
+          {"print", "parameters to print; full, nogc"}});
 }
 
 void FrespCommand::run(const lang::CommandCall& call, Context& ctx) {

@@ -517,38 +517,25 @@ void checkGoals(const StabOptions& so, const ParameterTable& table, const soluti
 }  // namespace
 
 std::vector<lang::OptionInfo> StabCommand::options() const {
-  return {{"id", "solution identifier"},
+  return study::withStudyOptions({
+          {"id", "solution identifier"},
           {"source", "id of an earlier solution to start from"},
           {"active", "the three active parameters"},
           {"derived", "parameters to derive although the source fixed them"},
           {"optimize", "parameter to optimize (continuation optimization)"},
-          {"mass", "mass matrix M"},
-          {"stif", "stiffness matrix K"},
-          {"gyro", "gyroscopic matrix G"},
-          {"vdamp", "viscous damping matrix V"},
-          {"gaf", "generalized aerodynamic matrix Q(p, mach)"},
-          {"controls", "control-law matrix T"},
           {"aeromod", "aerodynamic modification: nastran or gmethod"},
           {"divergence", "static divergence instead of flutter: eigen or sweep"},
           {"steps", "intervals of the divergence sweep"},
-          {"eset", "rows and columns to remove"},
-          {"rset", "rows and columns to retain"},
           {"startregion", "region where start points are sought"},
           {"modes", "aeroelastic modes to track (by increasing frequency)"},
           {"print", "parameters to print; full, nogc, matrices"},
           {"target", "parameter values where results are located and printed"},
           {"goal", "parameter minima or maxima that should be reached"},
-          {"plot", "parameters written to the plot file"},
-          {"plotfile", "ESA plot file name"},
-          {"append", "append to an existing plot file"},
-          {"nosplit", "all cuts in one plot file"},
-          {"continuecuts", "continue cut numbering of existing plot files"},
           {"energy", "summarize energies instead of generalized coordinates"},
-          {"nrbm", "number of rigid-body modes"},
           {"minstep", "minimum number of steps per mode"},
           {"maxstep", "maximum number of steps per mode"},
           {"threads", "number of modes traced at once"},
-          {"norm", "normalization of the generalized coordinates: norm{gc=i, val=p}"}};
+          {"norm", "normalization of the generalized coordinates: norm{gc=i, val=p}"}});
 }
 
 void StabCommand::run(const lang::CommandCall& call, Context& ctx) {

@@ -756,16 +756,7 @@ std::unique_ptr<db::Object> UserSubroutineMatrix::read(xdr::Reader& in) {
 }
 
 std::string UserSubroutineMatrix::describe() const {
-  std::ostringstream s;
-  s << rows_ << " by " << cols_ << (isComplex() ? " complex" : " real") << " parameterized";
-  auto deps = dependsOn();
-  if (!deps.empty()) {
-    s << " (";
-    for (size_t i = 0; i < deps.size(); ++i) s << (i ? ", " : "") << deps[i];
-    s << ')';
-  }
-  s << " by " << languageName(src_.language) << " subroutine " << entry_;
-  return s.str();
+  return ParameterizedMatrix::describe() + " by " + languageName(src_.language) + " subroutine " + entry_;
 }
 
 bool UserSubroutineMatrix::print(std::ostream& out, const db::PrintSettings&) const {

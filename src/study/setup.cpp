@@ -56,6 +56,32 @@ std::vector<ParameterDefinition> subDefinitions(lang::OptionReader& opts, const 
   return defs;
 }
 
+std::vector<lang::OptionInfo> modelOptionInfos() {
+  return {{"mass", "mass matrix M"},
+          {"stif", "stiffness matrix K"},
+          {"gyro", "gyroscopic matrix G"},
+          {"vdamp", "viscous damping matrix V"},
+          {"gaf", "generalized aerodynamic matrix Q(p, mach)"},
+          {"controls", "control-law matrix T"},
+          {"eset", "rows and columns to remove"},
+          {"rset", "rows and columns to retain"},
+          {"nrbm", "number of rigid-body modes"}};
+}
+
+std::vector<lang::OptionInfo> plotOptionInfos() {
+  return {{"plot", "parameters written to the plot file"},
+          {"plotfile", "ESA plot file name"},
+          {"append", "append to an existing plot file"},
+          {"nosplit", "all cuts in one plot file"},
+          {"continuecuts", "continue cut numbering of existing plot files"}};
+}
+
+std::vector<lang::OptionInfo> withStudyOptions(std::vector<lang::OptionInfo> own) {
+  for (auto* shared : {&modelOptionInfos, &plotOptionInfos})
+    for (auto& o : (*shared)()) own.push_back(std::move(o));
+  return own;
+}
+
 OutputOptions readOutputOptions(lang::OptionReader& opts) {
   OutputOptions oo;
   oo.print = opts.getStringList("print");

@@ -48,7 +48,6 @@ class AlgeParameterized : public parameterizations::ParameterizedMatrix {
   std::unique_ptr<db::Object> clone() const override;
   void write(xdr::Writer& out) const override;
   static std::unique_ptr<db::Object> read(xdr::Reader& in);
-  std::string describe() const override;
   bool print(std::ostream& out, const db::PrintSettings& settings) const override;
 
  private:

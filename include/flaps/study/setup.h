@@ -52,6 +52,14 @@ std::vector<parameters::ParameterDefinition> subDefinitions(lang::OptionReader& 
 // The options inside key{...} (norm{...}, goal{...}); empty when absent.
 const std::vector<lang::Option>* subOptions(const lang::Option& o);
 
+// The option descriptions every study command (stab, fresp, tresp) shares: the model's
+// matrices and sets (mass stif gyro vdamp gaf controls eset rset nrbm) and the plot files
+// (plot plotfile append nosplit continuecuts). A command lists its own options and these.
+std::vector<lang::OptionInfo> modelOptionInfos();
+std::vector<lang::OptionInfo> plotOptionInfos();
+// `own` followed by the shared model and plot options.
+std::vector<lang::OptionInfo> withStudyOptions(std::vector<lang::OptionInfo> own);
+
 // print=, plot=, plotfile=, append, nosplit, continuecuts.
 struct OutputOptions {
   std::vector<std::string> print, plot;

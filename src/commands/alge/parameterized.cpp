@@ -415,18 +415,6 @@ std::unique_ptr<db::Object> AlgeParameterized::read(xdr::Reader& in) {
   return m;
 }
 
-std::string AlgeParameterized::describe() const {
-  std::ostringstream s;
-  s << rows_ << " by " << cols_ << (isComplex() ? " complex" : " real") << " parameterized";
-  auto deps = dependsOn();
-  if (!deps.empty()) {
-    s << " (";
-    for (size_t i = 0; i < deps.size(); ++i) s << (i ? ", " : "") << deps[i];
-    s << ')';
-  }
-  return s.str();
-}
-
 bool AlgeParameterized::print(std::ostream& out, const db::PrintSettings&) const {
   out << describe() << "\n  alge: " << eq_->text << '\n';
   for (size_t k = 0; k < operands_.size(); ++k)
