@@ -233,6 +233,57 @@ ParamMatrix TensorSpline::evaluate(const std::vector<double>& x) const {
   return out;
 }
 
+void TensorSpline::weights(const std::vector<double>& x, Weights& out) const {
+  const size_t D = axes_.size();
+  if (x.size() != D)
+    throw Error("interpolation: " + std::to_string(x.size()) + " parameter values given, " +
+                std::to_string(D) + " needed");
+  std::vector<SplineAxis::Basis> b(D);
+  for (size_t d = 0; d < D; ++d) {
+    if (!std::isfinite(x[d])) throw Error("interpolation: " + names_[d] + " is not finite");
+    axes_[d].basis(x[d], b[d]);
+  }
+  out.grid.clear();
+  out.value.clear();
+  out.slope.assign(D, {});
+  // The walk of evaluate(): the product of each axis's nonzero basis functions.
+  std::vector<Eigen::Index> local(D, 0), strides(D);
+  Eigen::Index s = 1;
+  for (size_t d = 0; d < D; ++d) {
+    strides[d] = s;
+    s *= axes_[d].size();
+  }
+  std::vector<double> grad(D);
+  while (true) {
+    Eigen::Index g = 0;
+    double w = 1.0;
+    bool any = false;
+    for (size_t d = 0; d < D; ++d) {
+      g += (b[d].first + local[d]) * strides[d];
+      w *= b[d].value(local[d]);
+    }
+    any = w != 0.0;
+    for (size_t d = 0; d < D; ++d) {
+      double gd = b[d].slope(local[d]);
+      for (size_t e = 0; e < D; ++e)
+        if (e != d) gd *= b[e].value(local[e]);
+      grad[d] = gd;
+      any = any || gd != 0.0;
+    }
+    if (any) {
+      out.grid.push_back(g);
+      out.value.push_back(w);
+      for (size_t d = 0; d < D; ++d) out.slope[d].push_back(grad[d]);
+    }
+    size_t d = 0;
+    for (; d < D; ++d) {
+      if (++local[d] < b[d].value.size()) break;
+      local[d] = 0;
+    }
+    if (d == D) break;
+  }
+}
+
 void TensorSpline::write(xdr::Writer& w) const {
   putTag(w, "TensorSpline", 1);
   w.putStrings(names_);

@@ -174,7 +174,9 @@ bool Tracer::correctComponent(Eigen::VectorXd& x, int k, double v) {
   Eigen::VectorXd c = Eigen::VectorXd::Zero(x.size());
   c(k) = 1.0;
   x(k) = v;
-  return correctOnHyperplane(problem_, x, c, v, opt_, &res_.newtonIterations, &res_.jacobianEvaluations);
+  if (!correctOnHyperplane(problem_, x, c, v, opt_, &res_.newtonIterations, &res_.jacobianEvaluations)) return false;
+  x(k) = v;  // exactly: a structured solve may leave a rounding error in the fixed component
+  return true;
 }
 
 // g(sigma) = t_k at the curve point on the hyperplane u.(x - xa) = sigma, u the unit secant;

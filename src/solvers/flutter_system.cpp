@@ -15,6 +15,12 @@ void DynamicMatrix::value(const Eigen::VectorXd& a, Eigen::MatrixXcd& D) {
   evaluate(a, D, dD);
 }
 
+void DynamicMatrix::product(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::VectorXcd& r) {
+  Eigen::MatrixXcd D;
+  value(a, D);
+  r.noalias() = D * q;
+}
+
 void DynamicMatrix::valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
                                     Eigen::MatrixXcd& G) {
   std::vector<Eigen::MatrixXcd> dD;
@@ -65,19 +71,16 @@ Eigen::VectorXd FlutterManifold::actives(const Eigen::VectorXd& x) const {
   return x.tail(scales_.size()).cwiseProduct(scales_);
 }
 
-void FlutterManifold::evaluateAt(const Eigen::VectorXd& x) {
-  const Eigen::VectorXd a = actives(x);
-  if (have_ && a.size() == last_.size() && a == last_) return;
-  have_ = haveDd_ = false;
-  dm_.value(a, D_);
-  last_ = a;
-  have_ = true;
-}
-
 void FlutterManifold::residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-  evaluateAt(x);
   const Eigen::VectorXcd q = raw(x);
-  const Eigen::VectorXcd r = D_ * q;
+  // D q through the matrices of D (DynamicMatrix::product) unless D is at hand: a chord
+  // iteration needs the residual at new actives, not D.
+  const Eigen::VectorXd a = actives(x);
+  Eigen::VectorXcd r;
+  if (have_ && a.size() == last_.size() && a == last_)
+    r.noalias() = D_ * q;
+  else
+    dm_.product(a, q, r);
   f.resize(2 * n_ + 2);
   f.head(n_) = rowScale_ * r.real();
   f.segment(n_, n_) = rowScale_ * r.imag();

@@ -82,6 +82,7 @@ class StabMatrix : public solvers::DynamicMatrix {
         throw Error("aeromod=gmethod: gaf '" + q.id + "' is not interpolated in rfi");
       for (const auto& n : names) require(n);
     }
+    prepare();
   }
 
   int order() const override { return static_cast<int>(keep_.size()); }
@@ -246,6 +247,17 @@ class StabMatrix : public solvers::DynamicMatrix {
     Q -= (i1 * gv) * Qk;
   }
 
+  // The corrector's evaluation (flutter.h): D, D q without forming D (residuals), and the
+  // derivative columns (dD/da_j) q as
+  // matrix-vector products through the matrices of eq. 10.1 (for a plain interpolation the
+  // spline-weighted tables, C(g) q), never forming dD/da_j. Constant matrices and the
+  // tables are reduced to the retained set once, at construction (stab_matrix.cpp).
+  // Slots of other kinds, and aeromod, go through term() as evaluate() does.
+  void value(const Eigen::VectorXd& a, MatrixXcd& D) override;
+  void product(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::VectorXcd& r) override;
+  void valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, MatrixXcd& D,
+                       MatrixXcd& G) override;
+
   Eigen::VectorXcd expand(const Eigen::VectorXcd& q) const {
     Eigen::VectorXcd full = Eigen::VectorXcd::Zero(total_);
     for (size_t i = 0; i < keep_.size(); ++i) full(keep_[i]) = q(static_cast<Eigen::Index>(i));
@@ -270,6 +282,21 @@ class StabMatrix : public solvers::DynamicMatrix {
   int nrbm_;
   std::vector<std::string> required_;
   AeroMod aeromod_ = AeroMod::None;
+
+  // A slot prepared for value()/valueAndColumns(): absent, constant (one matrix), a plain
+  // interpolation (its coefficient matrices, one per grid point), or general (term()).
+  struct Prepared {
+    enum class Kind { Absent, Diagonal, Constant, Spline, General } kind = Kind::General;
+    // Reduced to the retained set; Diagonal: one column, the diagonal.
+    std::shared_ptr<const std::vector<MatrixXcd>> mats;
+  };
+  std::array<Prepared, kSlots> prepared_;
+  void prepare();
+  // With D, adds c * V(slot) to it; with x, sets Vx = V x; with dVx, (dV/da_j) x as columns.
+  void slot(int slot, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
+            MatrixXcd* dVx) const;
+  void assemble(const Eigen::VectorXd& a, const Eigen::VectorXcd* x, MatrixXcd* D, Eigen::VectorXcd* r,
+                MatrixXcd* G);
 
   void require(const std::string& n) {
     if (std::find(required_.begin(), required_.end(), n) == required_.end()) required_.push_back(n);

@@ -138,6 +138,21 @@ class TensorSpline {
 
   // Value and derivatives with respect to every parameter (keyed by name) at x.
   ParamMatrix evaluate(const std::vector<double>& x) const;
+  // The same as weights of the coefficient matrices, for callers that apply the interpolant
+  // to vectors (the flutter corrector's derivative columns) instead of forming matrices:
+  //   M(x) = sum_i value[i] C(grid[i]),  dM/dx_d = sum_i slope[d][i] C(grid[i]),
+  // over the grid points whose basis functions do not vanish at x (terms with both weights
+  // zero are left out). C(g) is coefficients(g), rows() x cols().
+  struct Weights {
+    std::vector<Eigen::Index> grid;
+    std::vector<double> value;
+    std::vector<std::vector<double>> slope;  // [parameter][term]
+  };
+  void weights(const std::vector<double>& x, Weights& w) const;
+  Eigen::Index gridPoints() const { return coef_.cols(); }
+  Eigen::MatrixXcd coefficients(Eigen::Index g) const {
+    return Eigen::Map<const Eigen::MatrixXcd>(coef_.col(g).data(), rows_, cols_);
+  }
   // The second derivative d^2 M / dx_d1 dx_d2 at x (analytic; used by the
   // Jacobian of aeromod=gmethod, which differentiates dQ/drfi).
   Eigen::MatrixXcd secondDerivative(const std::vector<double>& x, int d1, int d2) const;

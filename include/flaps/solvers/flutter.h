@@ -61,6 +61,8 @@ class DynamicMatrix {
   virtual std::unique_ptr<DynamicMatrix> clone() const = 0;
   // D alone (residuals). The default calls evaluate() and drops the derivatives.
   virtual void value(const Eigen::VectorXd& actives, Eigen::MatrixXcd& D);
+  // r = D q (residuals). The default forms D; StabMatrix multiplies q through each matrix.
+  virtual void product(const Eigen::VectorXd& actives, const Eigen::VectorXcd& q, Eigen::VectorXcd& r);
   // D and the derivative columns G(:, j) = (dD/da_j) q (n x number of actives). The default
   // multiplies evaluate()'s dD by q; PkFlutterMatrix and StabMatrix form G by matrix-vector
   // products through the matrices of D, never forming dD/da_j.
@@ -111,9 +113,8 @@ class FlutterManifold {
   bool denseFallback() const { return dense_; }
 
  private:
-  // D depends on the actives only; Newton evaluates the residual and then the Jacobian at
-  // the same point, so the last evaluation is reused when the actives are bit-identical.
-  void evaluateAt(const Eigen::VectorXd& x);
+  // D_ is kept at the actives last_ of the last factorization or Jacobian: a residual at
+  // the same actives is then one product with it.
   Eigen::VectorXcd raw(const Eigen::VectorXd& x) const;  // the unknowns q / scale
   DynamicMatrix& dm_;
   int n_;

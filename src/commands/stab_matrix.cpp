@@ -1,0 +1,166 @@
+// The corrector's evaluation of the stab dynamic matrix; see stab_matrix.h.
+#include "flaps/commands/stab_matrix.h"
+
+namespace flaps::commands::stabmodel {
+
+namespace {
+
+// A plain interpolation: the spline alone, with no step of the recipe after it.
+bool plainSpline(const parameterizations::ParameterizedMatrix& p) {
+  using Base = parameterizations::ParameterizedMatrix::Base;
+  return p.baseKind() == Base::Spline && p.spline() && p.branchModes().empty() && p.dampings().empty() &&
+         p.elementEquations().empty() && p.elementMatrices().empty();
+}
+
+}  // namespace
+
+void StabMatrix::prepare() {
+  using Kind = Prepared::Kind;
+  for (int k = 0; k < kSlots; ++k) {
+    const Term& t = terms_[k];
+    Prepared& p = prepared_[k];
+    p = Prepared{};
+    const int expected = k == kControls ? total_ : full_;
+    // Wrong sizes stay General: term() reports them at the first evaluation, as before.
+    auto fits = [&](Eigen::Index r, Eigen::Index c) { return r == expected && c == expected; };
+    auto reduced = [&](MatrixXcd m) {
+      if (k == kStif && nrbm_ > 0) {  // 10.10.3 nrbm, as in term()
+        m.topRows(nrbm_).setZero();
+        m.leftCols(nrbm_).setZero();
+      }
+      return place(m);
+    };
+    if (!t.present()) {
+      p.kind = Kind::Absent;
+    } else if (!t.param && fits(t.constant.rows(), t.constant.cols())) {
+      MatrixXcd m = reduced(t.constant);
+      // Modal mass and stiffness are usually diagonal: O(n) instead of O(n^2) per evaluation.
+      const bool diagonal = (m - MatrixXcd(m.diagonal().asDiagonal())).isZero(0.0);
+      p.kind = diagonal ? Kind::Diagonal : Kind::Constant;
+      if (diagonal) m = MatrixXcd(m.diagonal());
+      p.mats = std::make_shared<const std::vector<MatrixXcd>>(1, std::move(m));
+    } else if (t.param && plainSpline(*t.param) && fits(t.param->spline()->rows(), t.param->spline()->cols()) &&
+               !(k == kGaf && aeromod_ != AeroMod::None)) {
+      const auto& sp = *t.param->spline();
+      auto mats = std::make_shared<std::vector<MatrixXcd>>();
+      mats->reserve(static_cast<size_t>(sp.gridPoints()));
+      for (Eigen::Index g = 0; g < sp.gridPoints(); ++g) mats->push_back(reduced(sp.coefficients(g)));
+      p.kind = Kind::Spline;
+      p.mats = std::move(mats);
+    }
+  }
+}
+
+void StabMatrix::slot(int k, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
+                      MatrixXcd* dVx) const {
+  using Kind = Prepared::Kind;
+  const Prepared& p = prepared_[k];
+  const Eigen::Index n = order(), na = static_cast<Eigen::Index>(actives_.size());
+  if (x) Vx.setZero(n);
+  if (dVx) dVx->setZero(n, na);
+  switch (p.kind) {
+    case Kind::Absent: return;
+    case Kind::Diagonal: {
+      const auto d = (*p.mats)[0].col(0);
+      if (D) D->diagonal() += c * d;
+      if (x) Vx = d.cwiseProduct(*x);
+      return;
+    }
+    case Kind::Constant: {
+      const MatrixXcd& V = (*p.mats)[0];
+      if (D) D->noalias() += c * V;
+      if (x) Vx.noalias() = V * *x;
+      return;
+    }
+    case Kind::Spline: {
+      const auto& sp = *terms_[k].param->spline();
+      const auto& names = sp.names();
+      // Coordinates in external units with their gradients (as ParameterizedMatrix::evaluate).
+      std::vector<double> xs(names.size());
+      std::vector<std::vector<cplx>> dx(names.size(), std::vector<cplx>(static_cast<size_t>(na)));
+      for (size_t d = 0; d < names.size(); ++d) {
+        const auto* par = table_.find(names[d]);
+        if (!par)
+          throw Error("the parameterized matrix depends on parameter '" + names[d] + "', which is not defined");
+        const Ad a = table_.ad(names[d]);
+        const double f = par->factor();
+        xs[d] = (a.value() * f).real();
+        for (Eigen::Index j = 0; j < na; ++j) dx[d][static_cast<size_t>(j)] = a.d(static_cast<size_t>(j)) * f;
+      }
+      parameterizations::TensorSpline::Weights w;
+      sp.weights(xs, w);
+      Eigen::VectorXcd y;
+      for (size_t i = 0; i < w.grid.size(); ++i) {
+        const MatrixXcd& C = (*p.mats)[static_cast<size_t>(w.grid[i])];
+        if (D && w.value[i] != 0.0) D->noalias() += (c * w.value[i]) * C;
+        if (!x || (!dVx && w.value[i] == 0.0)) continue;
+        y.noalias() = C * *x;
+        if (w.value[i] != 0.0) Vx.noalias() += w.value[i] * y;
+        if (!dVx) continue;
+        for (Eigen::Index j = 0; j < na; ++j) {
+          cplx g = 0.0;
+          for (size_t d = 0; d < names.size(); ++d) g += w.slope[d][i] * dx[d][static_cast<size_t>(j)];
+          if (g != 0.0) dVx->col(j).noalias() += g * y;
+        }
+      }
+      return;
+    }
+    case Kind::General: {
+      MatrixXcd V;
+      std::vector<MatrixXcd> dV;
+      term(k, V, dV);
+      if (D) D->noalias() += c * V;
+      if (!x) return;
+      Vx.noalias() = V * *x;
+      if (dVx)
+        for (Eigen::Index j = 0; j < na; ++j) dVx->col(j).noalias() = dV[static_cast<size_t>(j)] * *x;
+      return;
+    }
+  }
+}
+
+// D = s^2 M + s (G + V) + (1 + i sdamp) K - dpress Q + T (into D when given), D x (into r when
+// given) and the columns (dD/da_j) x (into G when given) = sum over slots of
+// d(coefficient)/da_j (V x) + coefficient (dV/da_j) x.
+void StabMatrix::assemble(const Eigen::VectorXd& a, const Eigen::VectorXcd* x, MatrixXcd* D, Eigen::VectorXcd* r,
+                          MatrixXcd* G) {
+  setActives(a);
+  const Eigen::Index n = order(), na = static_cast<Eigen::Index>(actives_.size());
+  const Ad s = table_.ad("s"), dp = table_.ad("dpress"), sd = table_.ad("sdamp");
+  const cplx i1(0.0, 1.0), sv = s.value(), dpv = dp.value(), kf = 1.0 + i1 * sd.value();
+  const cplx coef[kSlots] = {sv * sv, kf, sv, sv, -dpv, 1.0};
+  if (D) D->setZero(n, n);
+  if (r) r->setZero(n);
+  if (G) G->setZero(n, na);
+  Eigen::VectorXcd Vx;
+  MatrixXcd dVx;
+  for (int k = 0; k < kSlots; ++k) {
+    if (prepared_[k].kind == Prepared::Kind::Absent) continue;
+    slot(k, coef[k], D, x, Vx, G ? &dVx : nullptr);
+    if (r) r->noalias() += coef[k] * Vx;
+    if (!G) continue;
+    for (Eigen::Index j = 0; j < na; ++j) {
+      const size_t jj = static_cast<size_t>(j);
+      const cplx dc[kSlots] = {2.0 * sv * s.d(jj), i1 * sd.d(jj), s.d(jj), s.d(jj), -dp.d(jj), 0.0};
+      if (dc[k] != 0.0) G->col(j).noalias() += dc[k] * Vx;
+      G->col(j).noalias() += coef[k] * dVx.col(j);
+    }
+  }
+}
+
+void StabMatrix::value(const Eigen::VectorXd& a, MatrixXcd& D) {
+  if (aeromod_ != AeroMod::None) return solvers::DynamicMatrix::value(a, D);
+  assemble(a, nullptr, &D, nullptr, nullptr);
+}
+
+void StabMatrix::product(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::VectorXcd& r) {
+  if (aeromod_ != AeroMod::None) return solvers::DynamicMatrix::product(a, q, r);
+  assemble(a, &q, nullptr, &r, nullptr);
+}
+
+void StabMatrix::valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, MatrixXcd& D, MatrixXcd& G) {
+  if (aeromod_ != AeroMod::None) return solvers::DynamicMatrix::valueAndColumns(a, q, D, G);
+  assemble(a, &q, &D, nullptr, &G);
+}
+
+}  // namespace flaps::commands::stabmodel
