@@ -936,16 +936,17 @@ void StabCommand::run(const lang::CommandCall& call, Context& ctx) {
         out << "Mass (reduced):\n" << M << "\nDamping (reduced):\n" << C << "\nStiffness + aero (reduced):\n" << K << '\n';
       }
       auto roots = solvers::selectRoots(solvers::quadraticRoots(M, C, K), std::max(region.lower, 0.0), region.upper);
-      solvers::CharacteristicFunction charFn = [&](cplx s, MatrixXcd& D, MatrixXcd& dDs, MatrixXcd& dDw) {
+      solvers::CharacteristicColumns charFn = [&](cplx s, const Eigen::VectorXcd& q, MatrixXcd& D,
+                                                  Eigen::VectorXcd& dDs, Eigen::VectorXcd& dDw) {
         const double omega = s.imag(), sigma = s.real();
-        std::vector<MatrixXcd> dD;
-        dm.evaluate(activesAt(v0, omega, sigma), D, dD);
+        MatrixXcd G;  // (dD/da_j) q
+        dm.valueAndColumns(activesAt(v0, omega, sigma), q, D, G);
         if (damping != Damping::Growth) {
-          dDs = dD[gi];
-          dDw = dD[fi];
+          dDs = G.col(gi);
+          dDw = G.col(fi);
         } else {
-          dDs = dD[gi] * (2.0 / omega);
-          dDw = dD[fi] - dD[gi] * (2.0 * sigma / (omega * omega));
+          dDs = G.col(gi) * (2.0 / omega);
+          dDw = G.col(fi) - G.col(gi) * (2.0 * sigma / (omega * omega));
         }
       };
       // With control states (7.8 "Start points"): each open-loop structural

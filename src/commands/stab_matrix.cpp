@@ -51,7 +51,7 @@ void StabMatrix::prepare() {
   }
 }
 
-void StabMatrix::slot(int k, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
+void StabMatrix::slot(int k, cplx c, MatrixXcd* D, bool& fresh, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
                       MatrixXcd* dVx) const {
   using Kind = Prepared::Kind;
   const Prepared& p = prepared_[k];
@@ -62,13 +62,17 @@ void StabMatrix::slot(int k, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Ei
     case Kind::Absent: return;
     case Kind::Diagonal: {
       const auto d = (*p.mats)[0].col(0);
+      if (D && fresh) D->setZero(n, n);
+      fresh = false;
       if (D) D->diagonal() += c * d;
       if (x) Vx = d.cwiseProduct(*x);
       return;
     }
     case Kind::Constant: {
       const MatrixXcd& V = (*p.mats)[0];
-      if (D) D->noalias() += c * V;
+      if (D && fresh) D->noalias() = c * V;
+      else if (D) D->noalias() += c * V;
+      fresh = false;
       if (x) Vx.noalias() = V * *x;
       return;
     }
@@ -89,10 +93,24 @@ void StabMatrix::slot(int k, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Ei
       }
       parameterizations::TensorSpline::Weights w;
       sp.weights(xs, w);
+      if (D) {  // one pass over D for the one or two tables of a linear interpolation
+        std::vector<size_t> live;
+        for (size_t i = 0; i < w.grid.size(); ++i)
+          if (w.value[i] != 0.0) live.push_back(i);
+        auto C = [&](size_t i) -> const MatrixXcd& { return (*p.mats)[static_cast<size_t>(w.grid[i])]; };
+        if (fresh && live.size() == 2)
+          D->noalias() = (c * w.value[live[0]]) * C(live[0]) + (c * w.value[live[1]]) * C(live[1]);
+        else if (!fresh && live.size() == 2)
+          D->noalias() += (c * w.value[live[0]]) * C(live[0]) + (c * w.value[live[1]]) * C(live[1]);
+        else {
+          if (fresh) D->setZero(n, n);
+          for (size_t i : live) D->noalias() += (c * w.value[i]) * C(i);
+        }
+        fresh = false;
+      }
       Eigen::VectorXcd y;
       for (size_t i = 0; i < w.grid.size(); ++i) {
         const MatrixXcd& C = (*p.mats)[static_cast<size_t>(w.grid[i])];
-        if (D && w.value[i] != 0.0) D->noalias() += (c * w.value[i]) * C;
         if (!x || (!dVx && w.value[i] == 0.0)) continue;
         y.noalias() = C * *x;
         if (w.value[i] != 0.0) Vx.noalias() += w.value[i] * y;
@@ -109,7 +127,9 @@ void StabMatrix::slot(int k, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Ei
       MatrixXcd V;
       std::vector<MatrixXcd> dV;
       term(k, V, dV);
-      if (D) D->noalias() += c * V;
+      if (D && fresh) D->noalias() = c * V;
+      else if (D) D->noalias() += c * V;
+      fresh = false;
       if (!x) return;
       Vx.noalias() = V * *x;
       if (dVx)
@@ -129,14 +149,19 @@ void StabMatrix::assemble(const Eigen::VectorXd& a, const Eigen::VectorXcd* x, M
   const Ad s = table_.ad("s"), dp = table_.ad("dpress"), sd = table_.ad("sdamp");
   const cplx i1(0.0, 1.0), sv = s.value(), dpv = dp.value(), kf = 1.0 + i1 * sd.value();
   const cplx coef[kSlots] = {sv * sv, kf, sv, sv, -dpv, 1.0};
-  if (D) D->setZero(n, n);
   if (r) r->setZero(n);
   if (G) G->setZero(n, na);
   Eigen::VectorXcd Vx;
   MatrixXcd dVx;
-  for (int k = 0; k < kSlots; ++k) {
+  // Dense slots first, so that the first one writes D instead of adding to zeros.
+  std::vector<int> order;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int k = 0; k < kSlots; ++k)
+      if ((prepared_[k].kind == Prepared::Kind::Diagonal) == (pass == 1)) order.push_back(k);
+  bool fresh = true;
+  for (int k : order) {
     if (prepared_[k].kind == Prepared::Kind::Absent) continue;
-    slot(k, coef[k], D, x, Vx, G ? &dVx : nullptr);
+    slot(k, coef[k], D, fresh, x, Vx, G ? &dVx : nullptr);
     if (r) r->noalias() += coef[k] * Vx;
     if (!G) continue;
     for (Eigen::Index j = 0; j < na; ++j) {
@@ -146,6 +171,7 @@ void StabMatrix::assemble(const Eigen::VectorXd& a, const Eigen::VectorXcd* x, M
       G->col(j).noalias() += coef[k] * dVx.col(j);
     }
   }
+  if (D && fresh) D->setZero(n, n);
 }
 
 void StabMatrix::value(const Eigen::VectorXd& a, MatrixXcd& D) {

@@ -48,6 +48,7 @@ FlutterManifold::FlutterManifold(DynamicMatrix& dm, Eigen::VectorXd scales, int 
   if (norm_.index >= 0) k_ = norm_.index;
   if (norm_.index < 0) norm_.scale = 1.0;
   if (!(norm_.scale > 0.0)) throw std::invalid_argument("FlutterManifold: the coordinate scale must be positive");
+  useSingleThreadedBlas();
 }
 
 Eigen::VectorXd FlutterManifold::pack(const Eigen::VectorXcd& q, const Eigen::VectorXd& a) const {
@@ -168,7 +169,8 @@ bool FlutterManifold::factor(const Eigen::VectorXd& x) {
     B_.row(n).head(n) = (beta / qn) * q.adjoint();
     B_(n, n) = 0.0;
     std::vector<double> rwork(2 * static_cast<size_t>(n1));
-    const double anorm = zlange_("1", &n1, &n1, B_.data(), &n1, rwork.data(), 1);
+    // The 1-norm for zgecon, without the n^2 hypot calls of zlange.
+    const double anorm = (B_.real().cwiseAbs2() + B_.imag().cwiseAbs2()).cwiseSqrt().colwise().sum().maxCoeff();
     int info = 0;
     zgetrf_(&n1, &n1, B_.data(), &n1, ipiv_.data(), &info);
     if (info != 0) return denseFactor(x);

@@ -14,6 +14,7 @@ namespace flaps::solvers {
 
 std::vector<QuadraticRoot> quadraticRoots(const Eigen::MatrixXcd& M, const Eigen::MatrixXcd& C,
                                           const Eigen::MatrixXcd& K) {
+  useSingleThreadedBlas();  // lapack.h: one BLAS thread, whatever runs next in parallel
   const Eigen::Index n = M.rows();
   if (M.cols() != n || K.rows() != n || K.cols() != n || (C.size() != 0 && (C.rows() != n || C.cols() != n)))
     throw Error("quadratic eigenproblem: mass, damping and stiffness must be square and of the same order");
@@ -71,52 +72,67 @@ std::vector<QuadraticRoot> selectRoots(const std::vector<QuadraticRoot>& roots, 
 
 RootCorrection correctRoot(const CharacteristicFunction& Dfun, std::complex<double> s0, const Eigen::VectorXcd& q0,
                            int maxIterations, double tolerance) {
+  Eigen::MatrixXcd Ds, Dw;
+  CharacteristicColumns cols = [&](std::complex<double> s, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
+                                   Eigen::VectorXcd& gs, Eigen::VectorXcd& gw) {
+    Dfun(s, D, Ds, Dw);
+    gs.noalias() = Ds * q;
+    gw.noalias() = Dw * q;
+  };
+  return correctRoot(cols, s0, q0, maxIterations, tolerance);
+}
+
+RootCorrection correctRoot(const CharacteristicColumns& Dfun, std::complex<double> s0, const Eigen::VectorXcd& q0,
+                           int maxIterations, double tolerance) {
+  using cd = std::complex<double>;
+  useSingleThreadedBlas();
   RootCorrection res;
-  const Eigen::Index n = q0.size();
+  const int n = static_cast<int>(q0.size());
   const double n0 = q0.squaredNorm();
   if (n == 0 || !(n0 > 0)) return res;
   const Eigen::VectorXcd c = q0 / n0;
-  Eigen::VectorXcd q = q0;
-  std::complex<double> s = s0;
-  Eigen::MatrixXcd D, Ds, Dw;
-  const Eigen::Index m = 2 * n + 2;
-  Eigen::MatrixXd J(m, m);
-  Eigen::VectorXd f(m);
-  double rowScale = 1.0;
+  Eigen::VectorXcd q = q0, gs, gw;
+  cd s = s0;
+  Eigen::MatrixXcd D;
+  const int n1 = n + 1, nrhs = 3;
+  Eigen::MatrixXcd B(n1, n1), Y(n1, nrhs);
+  std::vector<int> ipiv(static_cast<size_t>(n1));
   for (int it = 0; it <= maxIterations; ++it) {
-    Dfun(s, D, Ds, Dw);
-    if (it == 0) {
-      const double nd = D.norm();
-      rowScale = nd > 0 ? 1.0 / nd : 1.0;
-    }
-    const Eigen::VectorXcd r = rowScale * (D * q);
-    const std::complex<double> cq = c.dot(q) - 1.0;  // Eigen's dot conjugates the first argument
-    f << r.real(), r.imag(), cq.real(), cq.imag();
-    if (!f.allFinite()) return res;
-    const Eigen::MatrixXd Dr = rowScale * D.real(), Di = rowScale * D.imag();
-    J.setZero();
-    J.block(0, 0, n, n) = Dr;
-    J.block(0, n, n, n) = -Di;
-    J.block(n, 0, n, n) = Di;
-    J.block(n, n, n, n) = Dr;
-    const Eigen::VectorXcd rs = rowScale * (Ds * q), rw = rowScale * (Dw * q);
-    J.block(0, 2 * n, n, 1) = rs.real();
-    J.block(n, 2 * n, n, 1) = rs.imag();
-    J.block(0, 2 * n + 1, n, 1) = rw.real();
-    J.block(n, 2 * n + 1, n, 1) = rw.imag();
-    J.block(2 * n, 0, 1, n) = c.real().transpose();
-    J.block(2 * n, n, 1, n) = c.imag().transpose();
-    J.block(2 * n + 1, 0, 1, n) = -c.imag().transpose();
-    J.block(2 * n + 1, n, 1, n) = c.real().transpose();
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu(J);
-    const Eigen::VectorXd dz = lu.solve(-f);
-    if (!dz.allFinite()) return res;
-    for (Eigen::Index i = 0; i < n; ++i) q(i) += std::complex<double>(dz(i), dz(n + i));
-    s += std::complex<double>(dz(2 * n), dz(2 * n + 1));
+    Dfun(s, q, D, gs, gw);
+    const Eigen::VectorXcd r = D * q;
+    const cd cq = c.dot(q) - 1.0;  // Eigen's dot conjugates the first argument
+    if (!r.allFinite() || !gs.allFinite() || !gw.allFinite() || !std::isfinite(std::abs(cq))) return res;
+    B.topLeftCorner(n, n) = D;
+    B.col(n).head(n) = gs + gw;
+    B.row(n).head(n) = c.adjoint();
+    B(n, n) = 0.0;
+    int info = 0;
+    zgetrf_(&n1, &n1, B.data(), &n1, ipiv.data(), &info);
+    if (info != 0) return res;
+    Y.col(0).head(n) = -r;
+    Y(n, 0) = -cq;
+    Y.col(1).head(n) = -gs;
+    Y(n, 1) = 0.0;
+    Y.col(2).head(n) = -gw;
+    Y(n, 2) = 0.0;
+    zgetrs_("N", &n1, &nrhs, B.data(), &n1, ipiv.data(), Y.data(), &n1, &info, 1);
+    if (info != 0 || !Y.allFinite()) return res;
+    // mu(dsigma, domega) = Y(n,0) + dsigma Y(n,1) + domega Y(n,2) = 0, real and imaginary parts.
+    Eigen::Matrix2d A;
+    A << Y(n, 1).real(), Y(n, 2).real(), Y(n, 1).imag(), Y(n, 2).imag();
+    const Eigen::Vector2d rhs(-Y(n, 0).real(), -Y(n, 0).imag());
+    const double det = A.determinant();
+    if (!(std::abs(det) > 1e-300) || !std::isfinite(det)) return res;
+    const Eigen::Vector2d d = A.inverse() * rhs;
+    const Eigen::VectorXcd dq = Y.col(0).head(n) + d(0) * Y.col(1).head(n) + d(1) * Y.col(2).head(n);
+    q += dq;
+    s += cd(d(0), d(1));
     res.iterations = it + 1;
+    const double dz = std::sqrt(dq.squaredNorm() + d.squaredNorm());
     const double zn = std::sqrt(q.squaredNorm() + std::norm(s));
-    if (dz.norm() <= tolerance * (1.0 + zn)) {
-      Dfun(s, D, Ds, Dw);
+    if (!std::isfinite(dz)) return res;
+    if (dz <= tolerance * (1.0 + zn)) {
+      Dfun(s, q, D, gs, gw);
       res.converged = true;
       res.s = s;
       res.q = q / q.norm();

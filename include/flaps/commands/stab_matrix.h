@@ -292,8 +292,9 @@ class StabMatrix : public solvers::DynamicMatrix {
   };
   std::array<Prepared, kSlots> prepared_;
   void prepare();
-  // With D, adds c * V(slot) to it; with x, sets Vx = V x; with dVx, (dV/da_j) x as columns.
-  void slot(int slot, cplx c, MatrixXcd* D, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
+  // With D, adds c * V(slot) to it (sets it while fresh, then clears fresh); with x, sets
+  // Vx = V x; with dVx, (dV/da_j) x as columns.
+  void slot(int slot, cplx c, MatrixXcd* D, bool& fresh, const Eigen::VectorXcd* x, Eigen::VectorXcd& Vx,
             MatrixXcd* dVx) const;
   void assemble(const Eigen::VectorXd& a, const Eigen::VectorXcd* x, MatrixXcd* D, Eigen::VectorXcd* r,
                 MatrixXcd* G);

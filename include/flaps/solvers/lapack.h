@@ -29,7 +29,9 @@ namespace flaps::solvers {
 
 // Keeps the BLAS single-threaded (OpenBLAS: openblas_set_num_threads(1)) unless the user set
 // OPENBLAS_NUM_THREADS: stab parallelizes over modes, and BLAS threads inside each mode thread
-// would only compete for the same cores. Idempotent; a no-op for other BLAS libraries.
+// would only compete for the same cores (and OpenBLAS's spinning threads are slower than one
+// thread for the n <= 500 factorizations of stab even on an idle machine). Called by every
+// solver entry point that uses LAPACK. Idempotent; a no-op for other BLAS libraries.
 void useSingleThreadedBlas();
 
 }  // namespace flaps::solvers

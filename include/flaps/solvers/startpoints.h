@@ -8,11 +8,16 @@
 // Roots with beta = 0 (singular M) are infinite and dropped.
 //
 // The aerodynamic terms make the real problem nonlinear in s; each linearized root is then
-// corrected by Newton's method on the bordered system
+// corrected by Newton's method on
 //   D(s) q = 0,  c^* q - 1 = 0,   c = q0 / |q0|^2,
-// in the 2n+2 real unknowns (Re q, Im q, sigma, omega) with s = sigma + i omega. Real
-// unknowns are used because p-k aerodynamics (functions of Im p only) are not analytic in s,
-// so D is supplied with its two real partial derivatives.
+// in the unknowns q (complex) and sigma, omega (real, s = sigma + i omega): real because p-k
+// aerodynamics (functions of Im p only) are not analytic in s, so D comes with its two real
+// partial derivatives, needed only as the columns g_s = (dD/dsigma) q, g_w = (dD/domega) q.
+// Each iteration factors the complex bordered matrix B = [D b; c^* 0], b = g_s + g_w, once
+// (zgetrf): [dq; mu] = B^-1 [-(D q) - g_s dsigma - g_w domega; 1 - c^* q] and mu = 0 gives a
+// 2 x 2 real system for (dsigma, domega). B is nonsingular whenever the real Newton system is:
+// with u the left null vector of D, u^* b = u^* g_s + u^* g_w vanishes only if the two are
+// real multiples of each other, which makes the real system singular.
 #pragma once
 
 #include <complex>
@@ -50,6 +55,13 @@ struct RootCorrection {
 };
 
 RootCorrection correctRoot(const CharacteristicFunction& D, std::complex<double> s0, const Eigen::VectorXcd& q0,
+                           int maxIterations = 40, double tolerance = 1e-12);
+
+// D(s), and the columns (dD/dsigma) q and (dD/domega) q at the given q (no n x n derivatives).
+using CharacteristicColumns = std::function<void(std::complex<double> s, const Eigen::VectorXcd& q,
+                                                 Eigen::MatrixXcd& D, Eigen::VectorXcd& dDdsigmaQ,
+                                                 Eigen::VectorXcd& dDdomegaQ)>;
+RootCorrection correctRoot(const CharacteristicColumns& D, std::complex<double> s0, const Eigen::VectorXcd& q0,
                            int maxIterations = 40, double tolerance = 1e-12);
 
 }  // namespace flaps::solvers
