@@ -128,12 +128,15 @@ def read_esa(esa):
                 continue
             if w[0] == "curve":
                 mode = next((int(x.split("=")[1]) for x in w if x.startswith("mode=")), 0)
-                cur = {"mode": mode, "points": 0, "targets": []}
+                cur = {"mode": mode, "points": 0, "targets": [], "params": []}
                 curves.append(cur)
+            elif w[0] == "param" and cur is not None:
+                cur["params"].append(w[1])
             elif w[0] in ("point", "target", "limit", "bound") and cur is not None:
                 cur["points"] += 1
                 if w[0] == "target":
-                    cur["targets"].append((float(w[1]), float(w[2])))
+                    iv, jf = cur["params"].index("vtas"), cur["params"].index("freq")
+                    cur["targets"].append((float(w[1 + iv]), float(w[1 + jf])))
     return curves
 
 
