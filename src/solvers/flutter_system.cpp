@@ -15,6 +15,12 @@ void DynamicMatrix::value(const Eigen::VectorXd& a, Eigen::MatrixXcd& D) {
   evaluate(a, D, dD);
 }
 
+void DynamicMatrix::product(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::VectorXcd& r) {
+  Eigen::MatrixXcd D;
+  value(a, D);
+  r.noalias() = D * q;
+}
+
 void DynamicMatrix::valueAndColumns(const Eigen::VectorXd& a, const Eigen::VectorXcd& q, Eigen::MatrixXcd& D,
                                     Eigen::MatrixXcd& G) {
   std::vector<Eigen::MatrixXcd> dD;
@@ -42,6 +48,7 @@ FlutterManifold::FlutterManifold(DynamicMatrix& dm, Eigen::VectorXd scales, int 
   if (norm_.index >= 0) k_ = norm_.index;
   if (norm_.index < 0) norm_.scale = 1.0;
   if (!(norm_.scale > 0.0)) throw std::invalid_argument("FlutterManifold: the coordinate scale must be positive");
+  useSingleThreadedBlas();
 }
 
 Eigen::VectorXd FlutterManifold::pack(const Eigen::VectorXcd& q, const Eigen::VectorXd& a) const {
@@ -65,19 +72,16 @@ Eigen::VectorXd FlutterManifold::actives(const Eigen::VectorXd& x) const {
   return x.tail(scales_.size()).cwiseProduct(scales_);
 }
 
-void FlutterManifold::evaluateAt(const Eigen::VectorXd& x) {
-  const Eigen::VectorXd a = actives(x);
-  if (have_ && a.size() == last_.size() && a == last_) return;
-  have_ = haveDd_ = false;
-  dm_.value(a, D_);
-  last_ = a;
-  have_ = true;
-}
-
 void FlutterManifold::residual(const Eigen::VectorXd& x, Eigen::VectorXd& f) {
-  evaluateAt(x);
   const Eigen::VectorXcd q = raw(x);
-  const Eigen::VectorXcd r = D_ * q;
+  // D q through the matrices of D (DynamicMatrix::product) unless D is at hand: a chord
+  // iteration needs the residual at new actives, not D.
+  const Eigen::VectorXd a = actives(x);
+  Eigen::VectorXcd r;
+  if (have_ && a.size() == last_.size() && a == last_)
+    r.noalias() = D_ * q;
+  else
+    dm_.product(a, q, r);
   f.resize(2 * n_ + 2);
   f.head(n_) = rowScale_ * r.real();
   f.segment(n_, n_) = rowScale_ * r.imag();
@@ -165,7 +169,8 @@ bool FlutterManifold::factor(const Eigen::VectorXd& x) {
     B_.row(n).head(n) = (beta / qn) * q.adjoint();
     B_(n, n) = 0.0;
     std::vector<double> rwork(2 * static_cast<size_t>(n1));
-    const double anorm = zlange_("1", &n1, &n1, B_.data(), &n1, rwork.data(), 1);
+    // The 1-norm for zgecon, without the n^2 hypot calls of zlange.
+    const double anorm = (B_.real().cwiseAbs2() + B_.imag().cwiseAbs2()).cwiseSqrt().colwise().sum().maxCoeff();
     int info = 0;
     zgetrf_(&n1, &n1, B_.data(), &n1, ipiv_.data(), &info);
     if (info != 0) return denseFactor(x);
