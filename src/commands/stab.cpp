@@ -321,6 +321,55 @@ double startVelocity(const Window& vlim) {
   return vlim.lower > 0.0 ? vlim.lower : vlim.lower + 1e-3 * (vlim.upper - vlim.lower);
 }
 
+// A start point taken from the source where fixed parameters had other
+// values (7.3: the source at alt=0, this run at alt=20000) is moved to this
+// run's values by a homotopy in them, with the varied active held (study::moveStart).
+void moveToFixedValues(const FlutterRun& run, StabMatrix& dm, const solutions::SolutionPoint& tp,
+                       solvers::FlutterStart& st, size_t k, const solvers::FlutterTrackOptions& topt) {
+  const auto changes = study::changedFixedValues(*run.source, tp, run.table, run.so.actives);
+  if (changes.empty()) return;
+  const Eigen::Vector3d before = st.actives;
+  const auto moved = study::moveStart(dm, st, changes, run.roles.vi, topt.scales, topt.continuation);
+  std::ostream& out = *run.ctx.out;
+  std::string from, to;
+  for (const auto& c : changes) {
+    from += (from.empty() ? "" : ", ") + c.name + " = " + fmt(c.from);
+    to += (to.empty() ? "" : ", ") + c.name + " = " + fmt(c.to);
+  }
+  out << "Start point " << k + 1 << " moved from the source's " << from << " to " << to;
+  if (!moved.ok) {
+    out << ": failed " << fmt(100.0 * moved.reached, 3) << "% of the way\n";
+    return;
+  }
+  out << " (" << moved.increments << " increments):";
+  for (int j = 0; j < 3; ++j) {
+    if (j == run.roles.vi) continue;
+    const auto& p = run.table.get(run.so.actives[j]);
+    out << " " << run.so.actives[j] << " " << fmt(before(j) * p.factor()) << " -> " << fmt(st.actives(j) * p.factor());
+  }
+  out << "\n";
+}
+
+// The start of a variation holds the varied active at the source's value;
+// when that value is a target (fpitch=10 after a run at fpitch=10), the
+// start is that target: the tracker, which finds targets between points,
+// does not report it.
+void markStartTarget(const FlutterRun& run, solvers::FlutterPoint& start, std::vector<solvers::FlutterPoint>& targets) {
+  const int vi = run.roles.vi;
+  const double v = start.actives(vi);
+  for (const auto& t : run.targets) {
+    if (t.active != vi || std::fabs(t.value - v) > 1e-12 * std::max(1.0, std::fabs(v))) continue;
+    bool inside = true;
+    for (const auto& w : t.window) inside = inside && start.actives(w.index) >= w.lower && start.actives(w.index) <= w.upper;
+    if (!inside) continue;
+    start.kind = solvers::PointKind::Target;
+    start.active = vi;
+    start.value = t.value;
+    targets.push_back(start);
+    return;
+  }
+}
+
 // Variation from the source's targets (7.3): every active takes the target's
 // value (a parameter the source did not carry, its current value), each curve
 // traced both ways from its start.
@@ -353,6 +402,7 @@ std::vector<solvers::FlutterCurve> variationCurves(const FlutterRun& run, StabMa
     for (const auto& st : starts) m = std::max(m, std::fabs(st.actives(j)));
     topt.scales(j) = m > 0.0 ? m : 1.0;
   }
+  for (size_t k = 0; k < starts.size(); ++k) moveToFixedValues(run, dm, *tpoints[k], starts[k], k, topt);
   auto up = solvers::trackFlutter(dm, starts, topt);
   topt.velocityDirection = -1;
   auto down = solvers::trackFlutter(dm, starts, topt);
@@ -363,6 +413,7 @@ std::vector<solvers::FlutterCurve> variationCurves(const FlutterRun& run, StabMa
     merged.points.insert(merged.points.end(), up[k].points.begin() + (up[k].points.empty() ? 0 : 1),
                          up[k].points.end());
     merged.targets = down[k].targets;
+    if (!down[k].points.empty()) markStartTarget(run, merged.points[down[k].points.size() - 1], merged.targets);
     merged.targets.insert(merged.targets.end(), up[k].targets.begin(), up[k].targets.end());
     curves.push_back(std::move(merged));
   }

@@ -36,6 +36,10 @@ std::vector<const SolutionPoint*> Solution::targets(const std::string& tparam) c
 
 std::vector<double> Solution::targetValues(const std::string& tparam, const std::string& param) const {
   int col = column(param);
+  // A run that found no points records no parameter columns either: say so,
+  // rather than that the parameter is unknown.
+  if (col < 0 && params.empty())
+    throw Error("solution '" + id + "' has no target points (its run found no solution points)");
   if (col < 0) throw Error("solution '" + id + "' has no parameter '" + param + "'");
   std::vector<double> v;
   for (const auto* p : targets(tparam)) v.push_back(p->values(col));

@@ -137,6 +137,89 @@ std::vector<const solutions::SolutionPoint*> startTargets(const solutions::Solut
   return out;
 }
 
+std::vector<FixedChange> changedFixedValues(const solutions::Solution& source, const solutions::SolutionPoint& tp,
+                                            const ParameterTable& table, const std::vector<std::string>& actives) {
+  const auto& sourceActives = source.settings.actives;
+  std::vector<FixedChange> out;
+  for (size_t c = 0; c < source.params.size(); ++c) {
+    const std::string& name = source.params[c].name;
+    if (indexOf(actives, name) >= 0 || indexOf(sourceActives, name) >= 0) continue;
+    const auto* p = table.find(name);
+    if (!p || (p->state != ParamState::Fixed && p->state != ParamState::MultiFixed)) continue;
+    const double from = tp.values(static_cast<Eigen::Index>(c));
+    const double to = p->external().real();
+    if (std::isfinite(from) && std::fabs(to - from) > 1e-12 * std::max(1.0, std::fabs(to)))
+      out.push_back({name, from, to});
+  }
+  return out;
+}
+
+MovedStart moveStart(StabMatrix& dm, solvers::FlutterStart& start, const std::vector<FixedChange>& changes,
+                     int held, const Eigen::Vector3d& scales, const solvers::ContinuationOptions& options) {
+  auto setAt = [&](double lambda) {
+    for (const auto& c : changes)
+      dm.table().setValue(c.name, lambda >= 1.0 ? c.to : c.from + lambda * (c.to - c.from));
+  };
+  MovedStart r;
+  const int n = dm.order();
+  if (changes.empty() || start.q.size() != n || n == 0) {
+    setAt(1.0);
+    r.ok = changes.empty();
+    return r;
+  }
+  // The phase condition holds the largest component real, as the tracker does.
+  Eigen::Index k = 0;
+  start.q.cwiseAbs().maxCoeff(&k);
+  Eigen::VectorXcd q = start.q / start.q.norm();
+  q *= std::conj(q(k)) / std::abs(q(k));
+  // A fresh system per increment: the manifold keeps D of the last actives,
+  // which the changed fixed values make stale.
+  auto systemAt = [&](const Eigen::Vector3d& a) {
+    MatrixXcd D;
+    dm.value(a, D);
+    const double nd = D.norm();
+    return solvers::FlutterSystem(dm, scales, static_cast<int>(k), nd > 0 && std::isfinite(nd) ? 1.0 / nd : 1.0);
+  };
+  setAt(0.0);
+  Eigen::VectorXd x = systemAt(start.actives).pack(q, start.actives);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(x.size());
+  c(2 * n + held) = 1.0;
+  const double hold = x(2 * n + held);
+  Eigen::VectorXd xprev;
+  double lambda = 0.0, h = 0.25, hprev = 0.0;
+  constexpr double kMinIncrement = 1.0 / 4096.0;
+  while (lambda < 1.0) {
+    const double next = std::min(1.0, lambda + h);
+    setAt(next);
+    // Secant predictor along the homotopy once two points are known.
+    Eigen::VectorXd guess = x;
+    if (hprev > 0.0) guess += ((next - lambda) / hprev) * (x - xprev);
+    guess(2 * n + held) = hold;
+    const Eigen::Vector3d a = guess.tail(3).cwiseProduct(scales);
+    auto sys = systemAt(a);
+    if (solvers::correctOnHyperplane(sys, guess, c, hold, options)) {
+      xprev = x;
+      x = guess;
+      hprev = next - lambda;
+      lambda = next;
+      ++r.increments;
+      h = std::min(2.0 * h, 1.0);
+      continue;
+    }
+    h *= 0.5;
+    if (h < kMinIncrement) {
+      r.ok = false;
+      break;
+    }
+  }
+  r.reached = lambda;
+  // x is packed with the default normalization q^* q = 1 (scale 1).
+  start.q = x.head(n).cast<cplx>() + cplx(0.0, 1.0) * x.segment(n, n).cast<cplx>();
+  start.actives = x.tail(3).cwiseProduct(scales);
+  setAt(1.0);
+  return r;
+}
+
 // Continuation optimization (7.1.3): from every target of the source, the
 // paths of steepest decrease and increase of the optimized active, merged
 // into one curve (decreasing part reversed). Every active's limits bound the

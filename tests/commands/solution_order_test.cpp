@@ -7,6 +7,7 @@
 
 #include "flaps/commands/command.h"
 #include "flaps/commands/context.h"
+#include "flaps/core/error.h"
 #include "flaps/language/interpreter.h"
 #include "flaps/solutions/solution.h"
 
@@ -66,4 +67,27 @@ TEST(SolutionOrder, CheckTargetStillComparesSortedValues) {
   const lang::Function* f = lang::FunctionRegistry::instance().find("checkTarget");
   ASSERT_NE(f, nullptr);
   EXPECT_TRUE(std::get<bool>((*f)(c))) << out.str();
+}
+
+// Issue 17.10: a run that found no points has no columns; targetValues says
+// that it has no target points rather than that the parameter is unknown.
+TEST(SolutionOrder, NoPointsSaysNoTargetPoints) {
+  solutions::Solution empty;
+  empty.id = "pv20";
+  try {
+    empty.targetValues("fpitch", "vtas");
+    FAIL() << "targetValues on a solution without points returned";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("solution 'pv20' has no target points"), std::string::npos) << what;
+    EXPECT_EQ(what.find("no parameter"), std::string::npos) << what;
+  }
+  // A solution with points still names an unknown parameter.
+  auto s = crossing();
+  try {
+    s->targetValues("growth", "cg");
+    FAIL() << "unknown parameter accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("has no parameter 'cg'"), std::string::npos) << e.what();
+  }
 }

@@ -37,6 +37,37 @@ std::vector<const solutions::SolutionPoint*> startTargets(const solutions::Solut
                                                           const std::vector<std::string>& actives,
                                                           const SourceLoc& loc);
 
+// A parameter fixed in both runs whose value here differs from the source's
+// at a start point (7.3: e.g. alt after a run at another altitude), external units.
+struct FixedChange {
+  std::string name;
+  double from = 0.0, to = 0.0;
+};
+
+// The parameters fixed in `table` (neither among `actives` nor the source's
+// actives) whose values differ from those recorded at the source point `tp`.
+std::vector<FixedChange> changedFixedValues(const solutions::Solution& source, const solutions::SolutionPoint& tp,
+                                            const parameters::ParameterTable& table,
+                                            const std::vector<std::string>& actives);
+
+struct MovedStart {
+  bool ok = true;
+  double reached = 1.0;  // fraction of the way from `from` to `to` reached
+  int increments = 0;    // accepted increments
+};
+
+// Moves a start point of a variation to new fixed values by a homotopy:
+// the changed values step from `from` to `to` in increments, and after each
+// the flutter equation (7.8) is corrected by Newton with active `held` fixed
+// (the varied active keeps its start value, the other two move). The
+// increment doubles after a success and halves after a failure, down to
+// 1/4096 of the way. The actives are scaled by `scales` (internal units).
+// On return dm's table holds the `to` values, and `start` the point reached
+// (the `to` point when ok).
+MovedStart moveStart(commands::stabmodel::StabMatrix& dm, solvers::FlutterStart& start,
+                     const std::vector<FixedChange>& changes, int held, const Eigen::Vector3d& scales,
+                     const solvers::ContinuationOptions& options);
+
 // Continuation optimization (7.1.3): from every target of the source, the
 // paths of steepest decrease and increase of the optimized active, merged
 // into one curve; optima are targets of "optimum" (FlutterPoint::active = -1).
