@@ -348,6 +348,14 @@ void moveToFixedValues(const FlutterRun& run, StabMatrix& dm, const solutions::S
     out << " " << run.so.actives[j] << " " << fmt(before(j) * p.factor()) << " -> " << fmt(st.actives(j) * p.factor());
   }
   out << "\n";
+  // The tracker stops at once outside a limit: say which, with the values.
+  for (int j = 0; j < 3; ++j) {
+    const Window w = limitsOf(run.table, run.so.actives[j]);
+    const auto& p = run.table.get(run.so.actives[j]);
+    if (st.actives(j) < w.lower || st.actives(j) > w.upper)
+      out << "  the moved start lies outside the limits of " << run.so.actives[j] << ": " << fmt(st.actives(j) * p.factor())
+          << " not in [" << fmt(w.lower * p.factor()) << ":" << fmt(w.upper * p.factor()) << "]\n";
+  }
 }
 
 // The start of a variation holds the varied active at the source's value;
@@ -489,6 +497,10 @@ std::string terminationMessage(const FlutterRun& run, const solvers::FlutterCurv
       const int a = fc.boundActive >= 0 ? fc.boundActive : run.roles.vi;
       const auto& p = run.table.get(run.so.actives[a]);
       const double lastv = fc.points.empty() ? 0.0 : fc.points.back().actives(a) * p.factor();
+      if (fc.points.empty()) {
+        msg << "Tracking stopped: the start point lies outside the limits of " << run.so.actives[a];
+        break;
+      }
       const bool atMax = p.max && std::fabs(lastv - *p.max) <= 1e-6 * (1.0 + std::fabs(*p.max));
       msg << "Finished tracking: " << (atMax ? "max " : "min ") << run.so.actives[a] << " (" << fmt(lastv)
           << ") reached";
