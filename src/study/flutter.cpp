@@ -195,9 +195,21 @@ MovedStart moveStart(StabMatrix& dm, solvers::FlutterStart& start, const std::ve
     Eigen::VectorXd guess = x;
     if (hprev > 0.0) guess += ((next - lambda) / hprev) * (x - xprev);
     guess(2 * n + held) = hold;
-    const Eigen::Vector3d a = guess.tail(3).cwiseProduct(scales);
-    auto sys = systemAt(a);
-    if (solvers::correctOnHyperplane(sys, guess, c, hold, options)) {
+    bool ok = false;
+    try {
+      auto sys = systemAt(guess.tail(3).cwiseProduct(scales));
+      ok = solvers::correctOnHyperplane(sys, guess, c, hold, options);
+    } catch (const Error&) {
+      ok = false;  // e.g. a derived parameter out of its range on the way: a shorter step
+    }
+    // The same mode: a long step may let Newton converge onto another one,
+    // whose vector is nearly orthogonal (both have unit norm).
+    if (ok) {
+      const Eigen::VectorXcd qa = x.head(n).cast<cplx>() + cplx(0.0, 1.0) * x.segment(n, n).cast<cplx>();
+      const Eigen::VectorXcd qb = guess.head(n).cast<cplx>() + cplx(0.0, 1.0) * guess.segment(n, n).cast<cplx>();
+      ok = std::abs(qa.dot(qb)) >= 0.9 * qa.norm() * qb.norm();
+    }
+    if (ok) {
       xprev = x;
       x = guess;
       hprev = next - lambda;

@@ -60,8 +60,9 @@ struct MovedStart {
 // the changed values step from `from` to `to` in increments, and after each
 // the flutter equation (7.8) is corrected by Newton with active `held` fixed
 // (the varied active keeps its start value, the other two move). The
-// increment doubles after a success and halves after a failure, down to
-// 1/4096 of the way. The actives are scaled by `scales` (internal units).
+// increment doubles after a success and halves after a failure (Newton not
+// converging, an error evaluating D, or a vector no longer the same mode:
+// |q_old^* q_new| < 0.9), down to 1/4096 of the way. The actives are scaled by `scales` (internal units).
 // On return dm's table holds the `to` values, and `start` the point reached
 // (the `to` point when ok).
 MovedStart moveStart(commands::stabmodel::StabMatrix& dm, solvers::FlutterStart& start,
