@@ -1,6 +1,7 @@
 // eigen: see eigen.h and docs/eigen.md.
 #include "commands/eigen.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -175,27 +176,75 @@ void vibration(const RealInput& K, const RealInput& M, lang::OptionReader& opts,
   if (reduceOpt) reduceMatrices(*reduceOpt->value, oreduce, r.phi, ctx);
 }
 
+// The m roots nearest the shift, in the solver's order (as the sparse solver selects).
+structures::PolynomialResult nearest(const structures::PolynomialResult& r, std::complex<double> shift, Index m) {
+  std::vector<Index> idx(static_cast<size_t>(r.s.size()));
+  for (size_t k = 0; k < idx.size(); ++k) idx[k] = Index(k);
+  std::stable_sort(idx.begin(), idx.end(), [&](Index a, Index b) { return std::abs(r.s(a) - shift) < std::abs(r.s(b) - shift); });
+  if (Index(idx.size()) > m) idx.resize(static_cast<size_t>(m));
+  std::sort(idx.begin(), idx.end());
+  structures::PolynomialResult o;
+  o.s.resize(Index(idx.size()));
+  o.q.resize(r.q.rows(), Index(idx.size()));
+  for (size_t k = 0; k < idx.size(); ++k) {
+    o.s(Index(k)) = r.s(idx[k]);
+    o.q.col(Index(k)) = r.q.col(idx[k]);
+  }
+  return o;
+}
+
+// Roots of s^2 M + s C + K: dense QZ for small models, shift-invert Arnoldi for
+// large sparse ones (the roots nearest shift=f Hz, i.e. s = 2 pi f i).
 void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealInput>& V, const std::optional<RealInput>& G,
                lang::OptionReader& opts, const Outputs& out, Context& ctx) {
-  const int nmodes = int(opts.getInt("nmodes", int(K.rows())));
-  opts.rejectUnused();
   const Index n = K.rows();
+  std::string method = opts.getString("method", "auto");
+  std::optional<double> shiftHz;
+  if (const lang::Option* s = opts.find("shift")) {
+    if (!s->value) lang::fail(*s, "eigen: shift= needs a frequency in Hz: the roots nearest s = 2 pi f i are found");
+    shiftHz = lang::toReal(*s->value);
+  }
+  if (method == "auto") method = n > 3000 || (shiftHz && (K.sparse || M.sparse) && n > 1000) ? "sparse" : "dense";
+  if (method != "dense" && method != "sparse")
+    throw Error("eigen: method=" + method + ": use dense, sparse or auto", opts.call().loc);
+  const int nmodes = int(opts.getInt("nmodes", method == "sparse" ? 10 : int(n)));
+  opts.rejectUnused();
   for (const auto* x : {&V, &G})
     if (*x && ((*x)->rows() != n || (*x)->cols() != n))
       throw Error("eigen: '" + (*x)->id + "' is " + std::to_string((*x)->rows()) + " by " + std::to_string((*x)->cols()) +
                       " but the stiffness '" + K.id + "' is " + std::to_string(n) + " by " + std::to_string(n),
                   opts.call().loc);
-  if (n > 3000) throw Error("eigen: the quadratic eigenproblem is solved dense; reduce the " + std::to_string(n) +
-                                "-freedom model to modal coordinates first (gyro{modal}, eigen)", opts.call().loc);
-  MatrixXd C = MatrixXd::Zero(n, n);
-  if (V) C += V->asDense();
-  if (G) C += G->asDense();
-  const auto r = structures::quadraticDense(M.asDense().cast<std::complex<double>>(), C.cast<std::complex<double>>(),
-                                            K.asDense().cast<std::complex<double>>(), false, "mass '" + M.id + "'");
+  if (method == "dense" && n > 3000)
+    throw Error("eigen: method=dense for the quadratic eigenproblem of " + std::to_string(n) +
+                    " freedoms needs a " + std::to_string(2 * n) + "-square complex QZ; use method=sparse (the roots nearest shift=f Hz)",
+                opts.call().loc);
+  if (nmodes < 1) throw Error("eigen: nmodes=" + std::to_string(nmodes) + " must be at least 1", opts.call().loc);
+  structures::PolynomialResult r;
+  std::string how = "QZ (zggev) on the linearized pencil";
+  if (method == "sparse") {
+    structures::SpMat C(n, n);
+    if (V) C += V->asSparse();
+    if (G) C += G->asSparse();
+    structures::QuadraticSparseOptions qo;
+    qo.nroots = nmodes;
+    if (shiftHz) qo.shift = {0.0, 2 * M_PI * *shiftHz};
+    qo.massName = "mass '" + M.id + "'";
+    const auto rs = structures::quadraticSparse(M.asSparse(), C, K.asSparse(), qo);
+    how = "shift-invert Arnoldi on the linearized pencil, shift " + g(qo.shift.imag() / (2 * M_PI), 6) + " Hz, " +
+          std::to_string(rs.operations) + " solves, largest residual " + g(rs.maxResidual, 3);
+    r = rs;
+  } else {
+    MatrixXd C = MatrixXd::Zero(n, n);
+    if (V) C += V->asDense();
+    if (G) C += G->asDense();
+    r = structures::quadraticDense(M.asDense().cast<std::complex<double>>(), C.cast<std::complex<double>>(),
+                                   K.asDense().cast<std::complex<double>>(), false, "mass '" + M.id + "'");
+    if (shiftHz) r = nearest(r, {0.0, 2 * M_PI * *shiftHz}, nmodes);
+  }
   const Index m = std::min<Index>(r.s.size(), nmodes);
   auto& os = *ctx.out;
   os << "eigen: " << m << " roots of s^2 M + s (" << (V ? "V" : "") << (V && G ? " + " : "") << (G ? "G" : "")
-     << ") + K, " << n << " coordinates, QZ (zggev) on the linearized pencil\n";
+     << ") + K, " << n << " coordinates, " << how << "\n";
   os << "  root   Re s (1/s)         Im s (rad/s)       freq (Hz)          damping ratio\n";
   Eigen::VectorXd freqs(m);
   Eigen::VectorXcd roots(m);
@@ -215,20 +264,25 @@ void quadratic(const RealInput& K, const RealInput& M, const std::optional<RealI
 
 void buckling(const RealInput& K, const RealInput& Kg, lang::OptionReader& opts, const Outputs& out, Context& ctx) {
   const int nmodes = int(opts.getInt("nmodes", 10));
+  std::string method = opts.getString("method", "auto");
   opts.rejectUnused();
-  if (K.rows() > 5000)
-    throw Error("eigen: buckling is solved dense; reduce the " + std::to_string(K.rows()) + "-freedom model first (reduce, or modes and alge)",
+  if (method == "auto") method = (K.rows() > 1000 && (K.sparse || Kg.sparse || K.rows() > 3000)) ? "sparse" : "dense";
+  if (method != "dense" && method != "sparse")
+    throw Error("eigen: method=" + method + ": use dense, sparse or auto", opts.call().loc);
+  if (method == "dense" && K.rows() > 5000)
+    throw Error("eigen: method=dense buckling of " + std::to_string(K.rows()) + " freedoms: use method=sparse",
                 opts.call().loc);
   if (Kg.rows() != K.rows() || Kg.cols() != K.cols())
     throw Error("eigen: the geometric stiffness '" + Kg.id + "' is " + std::to_string(Kg.rows()) + " by " +
                     std::to_string(Kg.cols()) + " but the stiffness '" + K.id + "' is " + std::to_string(K.rows()) + " by " +
                     std::to_string(K.cols()),
                 opts.call().loc);
-  const auto r = structures::bucklingDense(K.asDense(), Kg.asDense(), nmodes, "stiffness '" + K.id + "'",
-                                           "geometric stiffness '" + Kg.id + "'");
+  const std::string kName = "stiffness '" + K.id + "'", gName = "geometric stiffness '" + Kg.id + "'";
+  const auto r = method == "sparse" ? structures::bucklingSparse(K.asSparse(), Kg.asSparse(), nmodes, kName, gName)
+                                    : structures::bucklingDense(K.asDense(), Kg.asDense(), nmodes, kName, gName);
   auto& os = *ctx.out;
   os << "eigen: " << r.lambda.size() << " buckling load factors of (K + lambda Kg) phi = 0, K = " << K.id << ", Kg = " << Kg.id
-     << '\n';
+     << (method == "sparse" ? ", sparse Lanczos" : ", dense dsygvd") << '\n';
   for (Index j = 0; j < r.lambda.size(); ++j) os << "  " << std::setw(4) << j + 1 << "   " << g(r.lambda(j), 10) << '\n';
   put(ctx, out.modes, std::make_shared<db::Matrix>(r.phi));
   put(ctx, out.loads, std::make_shared<db::Matrix>(MatrixXd(r.lambda)));
@@ -244,8 +298,9 @@ std::vector<lang::OptionInfo> EigenCommand::options() const {
           {"geom", "geometric (differential) stiffness Kg: buckling (K + lambda Kg) phi = 0"},
           {"nmodes", "number of modes (lowest first; default 10)"},
           {"freq", "frequency band (fmin, fmax) in Hz instead of nmodes"},
-          {"shift", "sparse: shift in Hz of the factorization K - sigma M (negative: below zero; default -0.1)"},
-          {"method", "dense (LAPACK), sparse (shift-invert Lanczos) or auto (default)"},
+          {"shift", "sparse: shift in Hz of the factorization K - sigma M (negative: below zero; default -0.1); quadratic: "
+                    "the roots nearest s = 2 pi f i (default 0.1)"},
+          {"method", "dense (LAPACK), sparse (shift-invert Lanczos / Arnoldi) or auto (default)"},
           {"sturm", "sparse: verify by a Sturm count that no mode below the highest was missed"},
           {"nrbm", "number of rigid-body modes: checked at zero frequency and set to exactly zero"},
           {"reduce", "matrices to reduce to the modes, Phi' A Phi (e.g. reduce=genforce: every genforce,...)"},

@@ -1,6 +1,7 @@
 #include "commands/import.h"
 
 #include <filesystem>
+#include <optional>
 
 #include "commands/print.h"
 #include "flaps/formats/detect.h"
@@ -48,6 +49,38 @@ std::vector<db::Entry> nodalSetEntries(const formats::NodalSet& s, int set) {
   return out;
 }
 
+// The nodal set of DMIG matrices: the (grid, component) labels of their rows as
+// freedoms,set=N, so that eigen{set=N}, gyro and extract find the model's
+// freedoms. The square matrices (stiffness, mass, damping) must share one set of
+// labels; rectangular ones (loads) have their own columns and are not consulted.
+std::optional<db::Entry> dmigFreedoms(const std::vector<formats::NamedMatrix>& ms, int set, const std::string& file) {
+  const formats::NamedMatrix* first = nullptr;
+  for (const auto& m : ms) {
+    if (m.rowLabels.empty() || m.rows() != m.cols()) continue;
+    if (!first) {
+      first = &m;
+      continue;
+    }
+    if (m.rowLabels != first->rowLabels)
+      throw Error("import: the DMIG matrices " + first->name + " (" + std::to_string(first->rows()) + " freedoms) and " + m.name +
+                  " (" + std::to_string(m.rows()) + ") in " + file +
+                  " have different row freedoms, so no one nodal set fits both; import them from separate files with different set=");
+  }
+  if (!first) return std::nullopt;
+  auto fr = std::make_shared<db::Freedoms>();
+  for (const auto& f : first->rowLabels) {
+    // The freedoms kind holds grid components 1-6 only; a scalar or extra point
+    // (component 0) would lose its meaning in it.
+    if (f.dof < 1 || f.dof > 6)
+      throw Error("import: DMIG " + first->name + " in " + file + " has the scalar point " + std::to_string(f.node) + " (component " +
+                  std::to_string(f.dof) + "), which freedoms,set=" + std::to_string(set) + " cannot hold");
+    fr->freedoms.push_back({f.node, f.dof});
+  }
+  db::MatrixId id("freedoms");
+  id.setAttribute("set", std::to_string(set));
+  return db::Entry{id, fr};
+}
+
 // An ESA file as a solution (10.12.2): curves and parameters as written, no
 // generalized coordinates. Target points keep their flag; the file does not say
 // which parameter reached its target, so they answer for any (decisions.md
@@ -82,7 +115,7 @@ std::shared_ptr<solutions::Solution> esaSolution(const std::vector<formats::EsaC
 std::vector<lang::OptionInfo> ImportCommand::options() const {
   return {{"i", "file to import (or give the file name alone)"},
           {"format", "mm, output4, dmig, matlab, universal (default: from the extension or contents)"},
-          {"set", "Universal files: the N of nodes,set=N ... (default 1)"},
+          {"set", "Universal files: the N of nodes,set=N ...; DMIG files: of freedoms,set=N (default 1)"},
           {"id", "ESA files: the solution id (default: the file's base name)"},
           {"runid", "ESA files: run ids to import (regular expressions)"},
           {"param", "ESA files: parameters to import (regular expressions)"}};
@@ -133,7 +166,10 @@ void ImportCommand::run(const lang::CommandCall& call, Context& ctx) {
       } else {
         formats::ImportOptions one = io;
         one.format = f;
-        for (const auto& m : formats::readMatrices(path, one)) {
+        const auto matrices = formats::readMatrices(path, one);
+        if (f == formats::Format::Dmig)
+          if (auto fr = dmigFreedoms(matrices, io.set, name)) entries.push_back(*fr);
+        for (const auto& m : matrices) {
           // Matrix Market: "% mid:" gives the id, else the file's base name (decisions.md).
           std::string idText = m.name.empty() ? std::filesystem::path(name).stem().string() : m.name;
           db::MatrixId id;

@@ -7,7 +7,10 @@
 #include <numeric>
 #include <vector>
 
+#include <Eigen/SparseLU>
+#include <Spectra/GenEigsSolver.h>
 #include <Spectra/SymGEigsShiftSolver.h>
+#include <Spectra/SymGEigsSolver.h>
 
 #include "flaps/core/error.h"
 #include "flaps/solvers/lapack.h"
@@ -431,6 +434,263 @@ PolynomialResult quadraticDense(const Eigen::MatrixXcd& M, const Eigen::MatrixXc
   for (size_t k = 0; k < roots.size(); ++k) {
     r.s(Index(k)) = roots[k].s;
     r.q.col(Index(k)) = roots[k].q;
+  }
+  return r;
+}
+
+namespace {
+
+using CSpMat = Eigen::SparseMatrix<std::complex<double>>;
+
+// The shift-inverted linearized pencil T = (A - sigma B)^-1 B with z = [q; w],
+// w = s q / gamma,  A = [0, gamma I; -K/gamma, -C],  B = [I, 0; 0, M].
+// The block rows give, for (A - sigma B) [u; v] = B x:
+//   P(sigma) u = -(C + sigma M) x1 - gamma M x2,  v = (x1 + sigma u) / gamma,
+// so each product is one solve with the n x n sparse LU of P(sigma) =
+// sigma^2 M + sigma C + K, never a 2n factorization.
+//
+// For a complex sigma, T is complex and Spectra's Arnoldi is real: it runs on the
+// real 4n operator R = [Re T, -Im T; Im T, Re T], i.e. T applied to x_r + i x_i.
+// R's eigenvalues are those of T, 1/(lambda - sigma), and of conj(T), 1/(lambda -
+// conj sigma), so the largest in magnitude are exactly the roots nearest sigma (or
+// its mirror image); an eigenvector [z; -i z] belongs to T, [z; i z] to conj(T).
+// (Spectra's own complex-shift mode uses Re T, whose eigenvalue magnitudes do
+// not order the roots by distance from the shift.)
+class QuadraticShiftInvertOp {
+ public:
+  using Scalar = double;
+  QuadraticShiftInvertOp(const SpMat& M, const SpMat& C, const SpMat& K, double gamma, std::complex<double> sigma)
+      : M_(M), C_(C), K_(K), gamma_(gamma), n_(K.rows()), sigma_(sigma) {
+    // A shift on the real axis to round-off makes T and conj(T) one operator, whose
+    // doubled eigenvalues the 4n Arnoldi cannot tell apart: treat it as real.
+    if (std::fabs(sigma_.imag()) <= 1e-8 * std::max(std::fabs(sigma_.real()), gamma_)) sigma_.imag(0);
+    complex_ = sigma_.imag() != 0;
+    const CSpMat P = (sigma_ * sigma_) * M_.cast<std::complex<double>>() + sigma_ * C_.cast<std::complex<double>>() +
+                     K_.cast<std::complex<double>>();
+    lu_.analyzePattern(P);
+    lu_.factorize(P);
+    if (lu_.info() != Eigen::Success)
+      throw Error("P(s) = s^2 M + s C + K is singular at the shift s = " + num(sigma.real()) + (sigma.imag() < 0 ? " - " : " + ") +
+                  num(std::fabs(sigma.imag())) + " i: the shift is a root; move it");
+  }
+  bool complexShift() const { return complex_; }
+  std::complex<double> shift() const { return sigma_; }
+  Index rows() const { return (complex_ ? 4 : 2) * n_; }
+  Index cols() const { return rows(); }
+  // z = T x for a complex 2n-vector.
+  Eigen::VectorXcd apply(const Eigen::VectorXcd& x) const {
+    using Eigen::VectorXcd;
+    const VectorXcd x1 = x.head(n_), x2 = x.tail(n_);
+    const CSpMat& Mc = Mc_();
+    const VectorXcd rhs = -(C_.cast<std::complex<double>>() * x1 + sigma_ * (Mc * x1)) - gamma_ * (Mc * x2);
+    const VectorXcd u = lu_.solve(rhs);
+    VectorXcd z(2 * n_);
+    z.head(n_) = u;
+    z.tail(n_) = (x1 + sigma_ * u) / gamma_;
+    return z;
+  }
+  void perform_op(const double* x, double* y) const {
+    ++count;
+    const Index N = 2 * n_;
+    Eigen::VectorXcd xc(N);
+    for (Index i = 0; i < N; ++i) xc(i) = {x[i], complex_ ? x[N + i] : 0.0};
+    const Eigen::VectorXcd z = apply(xc);
+    for (Index i = 0; i < N; ++i) {
+      y[i] = z(i).real();
+      if (complex_) y[N + i] = z(i).imag();
+    }
+  }
+  mutable int count = 0;
+
+ private:
+  const CSpMat& Mc_() const {
+    if (Mc.size() == 0) Mc = M_.cast<std::complex<double>>();
+    return Mc;
+  }
+  const SpMat &M_, &C_, &K_;
+  double gamma_;
+  Index n_;
+  std::complex<double> sigma_;
+  bool complex_ = false;
+  mutable CSpMat Mc;
+  Eigen::SparseLU<CSpMat, Eigen::COLAMDOrdering<int>> lu_;
+};
+
+// K for the Lanczos inner product of sparse buckling: products K x and solves K^-1 x.
+class StiffnessInverseOp {
+ public:
+  using Scalar = double;
+  StiffnessInverseOp(const SpMat& K, detail::CholmodFactor& f) : K_(K), f_(f) {}
+  Index rows() const { return K_.rows(); }
+  Index cols() const { return K_.cols(); }
+  void solve(const double* x, double* y) const {
+    ++count;
+    f_.solve(x, y);
+  }
+  void perform_op(const double* x, double* y) const {
+    Eigen::Map<VectorXd>(y, K_.rows()).noalias() = K_ * Eigen::Map<const VectorXd>(x, K_.cols());
+  }
+  MatrixXd operator*(const Eigen::Ref<const MatrixXd>& X) const { return K_ * X; }
+  mutable int count = 0;
+
+ private:
+  const SpMat& K_;
+  detail::CholmodFactor& f_;
+};
+
+class NegatedOp {
+ public:
+  using Scalar = double;
+  explicit NegatedOp(const SpMat& A) : A_(A) {}
+  Index rows() const { return A_.rows(); }
+  Index cols() const { return A_.cols(); }
+  void perform_op(const double* x, double* y) const {
+    Eigen::Map<VectorXd>(y, A_.rows()).noalias() = -(A_ * Eigen::Map<const VectorXd>(x, A_.cols()));
+  }
+
+ private:
+  const SpMat& A_;
+};
+
+}  // namespace
+
+QuadraticSparseResult quadraticSparse(const SpMat& M, const SpMat& C, const SpMat& K, const QuadraticSparseOptions& opt) {
+  const Index n = K.rows();
+  if (M.rows() != n || M.cols() != n || C.rows() != n || C.cols() != n || K.cols() != n)
+    throw Error("the mass, damping/gyroscopic and stiffness matrices must be square and of one size");
+  if (opt.nroots < 1) throw Error("the number of roots must be at least 1");
+  // Each root with Im s > 0 comes with its conjugate: ask for both.
+  const Index nev = 2 * Index(opt.nroots);
+  if (nev > 2 * n - 2)
+    throw Error("asked for " + std::to_string(opt.nroots) + " roots of a " + std::to_string(n) +
+                "-freedom model: the sparse solver finds at most n-1 (use method=dense)");
+  const double nk = K.norm(), nm = M.norm(), nc = C.norm();
+  if (!(nm > 0)) throw Error(opt.massName + " is zero");
+  const double gamma = nk > 0 ? std::sqrt(nk / nm) : 1.0;
+  QuadraticShiftInvertOp op(M, C, K, gamma, opt.shift);
+  const Index N = op.rows();
+  struct Root {
+    std::complex<double> s;
+    Eigen::VectorXcd q;
+  };
+  std::vector<Root> roots;
+  QuadraticSparseResult r;
+  const CSpMat Mc = M.cast<std::complex<double>>(), Cc = C.cast<std::complex<double>>(), Kc = K.cast<std::complex<double>>();
+  // Each wanted root appears twice among R's (or, for a real shift, T's) largest
+  // eigenvalues; when the shift lies near the real axis the lower roots compete,
+  // and the Krylov space is enlarged until nroots upper ones are found.
+  // A margin of extra roots: Arnoldi converges to the largest |nu| as a group, and
+  // the ones at the edge of that group may be missed; the nearest nroots of the
+  // larger set are kept.
+  for (Index want = std::min(N - 2, nev + 2 * std::max<Index>(5, opt.nroots / 2));; want = std::min(N - 2, 2 * want)) {
+    roots.clear();
+    r.maxResidual = 0;
+    const Index ncv = std::min<Index>(N, std::max<Index>(2 * want + 1, want + 20));
+    Spectra::GenEigsSolver<QuadraticShiftInvertOp> eigs(op, want, ncv);
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestMagn, opt.maxIterations, opt.tolerance);
+    if (eigs.info() != Spectra::CompInfo::Successful)
+      throw Error("the Arnoldi iteration did not converge for " + std::to_string(opt.nroots) + " roots in " +
+                  std::to_string(opt.maxIterations) + " restarts; try another shift or fewer roots");
+    const Eigen::VectorXcd nu = eigs.eigenvalues();
+    const Eigen::MatrixXcd W = eigs.eigenvectors();
+    for (Index j = 0; j < nu.size(); ++j) {
+      if (std::abs(nu(j)) == 0) continue;
+      // T's eigenvalue nu = 1/(s - sigma) with vector z; or conj(T)'s, nu = 1/(s' -
+      // conj sigma) for the lower root s' whose conjugate s = sigma + 1/conj(nu) has
+      // the vector conj(z). The residual of the quadratic tells which (the vector
+      // test [z; -/+ i z] is ambiguous when Ritz vectors of close roots mix).
+      const Eigen::VectorXcd z = W.col(j).head(n);
+      auto candidate = [&](std::complex<double> s, Eigen::VectorXcd q, double& res) {
+        Index k = 0;
+        q.cwiseAbs().maxCoeff(&k);
+        q /= q(k);
+        const Eigen::VectorXcd rv = s * s * (Mc * q) + s * (Cc * q) + Kc * q;
+        res = rv.norm() / ((std::norm(s) * nm + std::abs(s) * nc + nk) * q.norm());
+        return Root{s, q};
+      };
+      if (z.cwiseAbs().maxCoeff() == 0) continue;
+      double resA = 0, resB = 1e300;
+      Root root = candidate(op.shift() + 1.0 / nu(j), z, resA);
+      if (op.complexShift()) {
+        const Root b = candidate(op.shift() + 1.0 / std::conj(nu(j)), z.conjugate(), resB);
+        if (resB < resA) root = b, resA = resB;
+      }
+      const std::complex<double> s = root.s;
+      const Eigen::VectorXcd& q = root.q;
+      if (s.imag() < -1e-12 * std::abs(s)) continue;
+      r.maxResidual = std::max(r.maxResidual, resA);
+      // The same root twice (T's copy not told from conj(T)'s when the Ritz
+      // vectors of a close pair mix): keep one. A double root with two
+      // independent vectors stays.
+      const bool dup = std::any_of(roots.begin(), roots.end(), [&](const Root& o) {
+        return std::abs(o.s - s) <= 1e-9 * std::abs(s) && (o.q - q).cwiseAbs().maxCoeff() < 1e-6;
+      });
+      if (!dup) roots.push_back({s, q});
+    }
+    if (Index(roots.size()) >= opt.nroots || want >= N - 2) break;
+  }
+  // A real root (Im s = 0) has no conjugate partner: more than nroots may be left.
+  std::stable_sort(roots.begin(), roots.end(), [&](const Root& a, const Root& b) {
+    return std::abs(a.s - opt.shift) < std::abs(b.s - opt.shift);
+  });
+  if (roots.size() > size_t(opt.nroots)) roots.resize(size_t(opt.nroots));
+  if (r.maxResidual > 1e-8)
+    throw Error("a root's residual |P(s) q| is " + num(r.maxResidual) + " relative: the Arnoldi result is not accurate (" +
+                opt.massName + " may be singular)");
+  std::stable_sort(roots.begin(), roots.end(), [](const Root& a, const Root& b) {
+    const double fa = std::fabs(a.s.imag()), fb = std::fabs(b.s.imag());
+    if (std::fabs(fa - fb) > 1e-12 * std::max(fa, fb)) return fa < fb;
+    return a.s.real() < b.s.real();
+  });
+  r.s.resize(Index(roots.size()));
+  r.q.resize(n, Index(roots.size()));
+  for (size_t k = 0; k < roots.size(); ++k) {
+    r.s(Index(k)) = roots[k].s;
+    r.q.col(Index(k)) = roots[k].q;
+  }
+  r.operations = op.count;
+  return r;
+}
+
+BucklingResult bucklingSparse(const SpMat& K, const SpMat& Kg, int nwant, const std::string& kName, const std::string& gName) {
+  checkPair(K, Kg, kName, gName);
+  checkSymmetric(K, kName);
+  checkSymmetric(Kg, gName);
+  const Index n = K.rows();
+  if (nwant < 1) throw Error("the number of load factors must be at least 1");
+  if (nwant >= n) throw Error("asked for " + std::to_string(nwant) + " load factors of a " + std::to_string(n) +
+                              "-freedom model: the sparse solver finds at most n-1 (use method=dense)");
+  detail::CholmodFactor f;
+  if (!f.factor(K, detail::CholmodFactor::Kind::LLt))
+    throw Error(kName + " is not positive definite (the Cholesky factorization fails at freedom " +
+                std::to_string(f.failedColumn() + 1) + "); buckling needs a supported structure");
+  // -Kg phi = mu K phi with the K inner product: the operator K^-1 (-Kg) is the
+  // shift-invert operator of the buckling problem at zero load, whose largest
+  // eigenvalues mu = 1/lambda are the lowest load factors and converge first.
+  NegatedOp op(Kg);
+  StiffnessInverseOp bop(K, f);
+  const Index ncv = std::min<Index>(n, std::max<Index>(2 * nwant + 1, nwant + 20));
+  Spectra::SymGEigsSolver<NegatedOp, StiffnessInverseOp, Spectra::GEigsMode::RegularInverse> eigs(op, bop, nwant, ncv);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestAlge, 2000, 1e-12, Spectra::SortRule::LargestAlge);
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw Error("the Lanczos iteration did not converge for " + std::to_string(nwant) + " load factors");
+  const VectorXd mu = eigs.eigenvalues();
+  const MatrixXd V = eigs.eigenvectors();
+  BucklingResult r;
+  std::vector<Index> pos;
+  for (Index j = 0; j < mu.size(); ++j)
+    if (mu(j) > 1e-14 * mu.cwiseAbs().maxCoeff()) pos.push_back(j);
+  r.lambda.resize(Index(pos.size()));
+  r.phi.resize(n, Index(pos.size()));
+  for (size_t k = 0; k < pos.size(); ++k) {
+    const VectorXd v = V.col(pos[k]);
+    const VectorXd Kv = K * v;
+    const double kk = v.dot(Kv);
+    // The Rayleigh quotient: the load factor to the square of the vector's error.
+    r.lambda(Index(k)) = kk / v.dot(-(Kg * v));
+    r.phi.col(Index(k)) = v / std::sqrt(kk);
   }
   return r;
 }

@@ -154,3 +154,100 @@ TEST(EigenCommand, NastranDmigNodalModel) {
   EXPECT_NE(r.output.find("sparse shift-invert Lanczos"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("Sturm count 12"), std::string::npos) << r.output;
 }
+
+TEST(ImportCommand, DmigRowLabelsBecomeTheNodalSetsFreedoms) {
+  // import{..., set=2} of KAA/MAA as DMIG makes freedoms,set=2 from their (grid,
+  // component) labels, in the matrices' row order; eigen{set=2} then checks them.
+  namespace fs = flaps::structures;
+  const auto f = fs::gridFrame(4, 2, 10.0, 7.0, fs::BeamSection{}, 0.0, true);  // 6 nodes kept, 36 freedoms
+  std::vector<flaps::formats::Freedom> labels;
+  for (const auto& x : f.freedoms.freedoms) labels.push_back({x.node, x.dof});
+  auto named = [&](const char* name, const fs::SpMat& A, const std::vector<flaps::formats::Freedom>& l) {
+    auto m = flaps::formats::namedMatrix(name, flaps::formats::RealSparse(A));
+    m.rowLabels = m.colLabels = l;
+    m.form = 6;
+    return m;
+  };
+  ScratchDir dir("import_dmig_freedoms");
+  flaps::formats::writeDmig((dir.path() / "wing.dmig").string(), {named("KAA", f.K, labels), named("MAA", f.M, labels)});
+  const auto r = runApex(dir.path(),
+                         "import { wing.dmig, set=2 }\n"
+                         "print { freedoms,set=2 }\n"
+                         "eigen { stif=KAA, mass=MAA, nmodes=3, set=2 }\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("imported freedoms,set=2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3 vibration modes of KAA (36 freedoms)"), std::string::npos) << r.output;
+  // The labels as written: the first and last freedom, and the order in between.
+  const std::string first = "1) " + std::to_string(labels.front().node) + "/tx";
+  const std::string last = "36) " + std::to_string(labels.back().node) + "/rz";
+  EXPECT_NE(r.output.find(first), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(last), std::string::npos) << r.output;
+  const std::string seventh = "7) " + std::to_string(labels[6].node) + "/" + flaps::db::Freedom::dofName(labels[6].dof);
+  EXPECT_NE(r.output.find(seventh), std::string::npos) << r.output;
+
+  // A mass on other freedoms than the stiffness: no nodal set fits both.
+  std::vector<flaps::formats::Freedom> shifted = labels;
+  for (auto& l : shifted) l.node += 100;
+  flaps::formats::writeDmig((dir.path() / "bad.dmig").string(), {named("KAA", f.K, labels), named("MAA", f.M, shifted)});
+  const auto b = runApex(dir.path(), "\nimport { bad.dmig }\n");
+  EXPECT_NE(b.status, 0);
+  EXPECT_NE(b.output.find("deck.ax:2:"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("KAA (36 freedoms) and MAA (36) in bad.dmig have different row freedoms"), std::string::npos)
+      << b.output;
+  // A scalar point cannot be a nodal freedom.
+  std::vector<flaps::formats::Freedom> scalar = labels;
+  scalar[3].dof = 0;
+  flaps::formats::writeDmig((dir.path() / "spoint.dmig").string(), {named("KAA", f.K, scalar)});
+  const auto s = runApex(dir.path(), "import { spoint.dmig }\n");
+  EXPECT_NE(s.status, 0);
+  EXPECT_NE(s.output.find("scalar point"), std::string::npos) << s.output;
+}
+
+TEST(EigenCommand, SparseQuadraticAndBucklingMatchDense) {
+  // eigen{vdamp=, method=sparse, shift=f}: the roots nearest 2 pi f i, equal to the
+  // dense QZ's nearest ones; eigen{geom=, method=sparse} equal to dsygvd.
+  namespace fs = flaps::structures;
+  const auto f = fs::gridFrame(9, 4, 10.0, 7.0, fs::BeamSection{}, 0.4, true);  // 192 freedoms
+  const int n = int(f.K.rows());
+  fs::SpMat C = 3e-5 * f.K + 0.5 * f.M;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 2; i < n; i += 6) {
+    t.emplace_back(i, i, -0.2);
+    if (i + 24 < n) {
+      t.emplace_back(i, i + 24, 0.1);
+      t.emplace_back(i + 24, i, 0.1);
+    }
+  }
+  fs::SpMat Kg(n, n);
+  Kg.setFromTriplets(t.begin(), t.end());
+  std::vector<flaps::formats::Freedom> labels;
+  for (const auto& x : f.freedoms.freedoms) labels.push_back({x.node, x.dof});
+  auto named = [&](const char* name, const fs::SpMat& A) {
+    auto m = flaps::formats::namedMatrix(name, flaps::formats::RealSparse(A));
+    m.rowLabels = m.colLabels = labels;
+    m.form = 6;
+    return m;
+  };
+  ScratchDir dir("eigen_sparse_quad");
+  flaps::formats::writeDmig((dir.path() / "wing.dmig").string(),
+                            {named("KAA", f.K), named("MAA", f.M), named("CAA", C), named("KGAA", Kg)});
+  const auto r = runApex(
+      dir.path(),
+      "import { wing.dmig }\n"
+      "eigen { stif=KAA, mass=MAA, vdamp=CAA, method=sparse, shift=40, nmodes=5, freqs=sf, roots=sr, o=sq }\n"
+      "eigen { stif=KAA, mass=MAA, vdamp=CAA, method=dense, shift=40, nmodes=5, freqs=df, roots=dr, o=dq }\n"
+      "eigen { stif=KAA, geom=KGAA, method=sparse, nmodes=4, loads=sl, o=sb }\n"
+      "eigen { stif=KAA, geom=KGAA, method=dense, nmodes=4, loads=dl, o=db }\n"
+      "int bad = 0;\n"
+      "for (int j = 1; j <= 5; j++) { if (fabs(element(\"sf\", j, 1) - element(\"df\", j, 1)) > 1e-9*element(\"df\", j, 1)) bad = 1; }\n"
+      "for (int j = 1; j <= 4; j++) { if (fabs(element(\"sl\", j, 1) - element(\"dl\", j, 1)) > 1e-9*element(\"dl\", j, 1)) bad = 2; }\n"
+      "if (bad != 0) exit(10 + bad);\n");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("shift-invert Arnoldi on the linearized pencil, shift 40 Hz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("4 buckling load factors"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sparse Lanczos"), std::string::npos) << r.output;
+  // nmodes=0: an error located at the command.
+  const auto b = runApex(dir.path(), "import { wing.dmig }\neigen { stif=KAA, mass=MAA, vdamp=CAA, method=sparse, nmodes=0 }\n");
+  EXPECT_NE(b.status, 0);
+  EXPECT_NE(b.output.find("deck.ax:2:"), std::string::npos) << b.output;
+}

@@ -7,7 +7,11 @@
 //   Lanczos process converges to first, so free models need nothing special.
 // - Buckling (K + lambda Kg) phi = 0 (dense, dsygvd on -Kg phi = (1/lambda) K phi).
 // - Polynomial s^2 M + s C + K (C = viscous damping + gyroscopic, complex or
-//   unsymmetric): linearized to a 2n generalized problem and solved by QZ (zggev).
+//   unsymmetric): linearized to a 2n generalized problem and solved by QZ (zggev);
+//   for large sparse real models by shift-invert Arnoldi (Spectra's complex-shift
+//   solver) on that 2n pencil, the roots nearest a complex shift, each operator
+//   application one solve with a sparse LU of P(sigma) = sigma^2 M + sigma C + K.
+// - Sparse buckling by shift-invert Lanczos on K (CHOLMOD LL'), -Kg phi = mu K phi.
 //
 // Engines throw flaps::Error without a location; commands attach theirs.
 #pragma once
@@ -83,6 +87,30 @@ struct PolynomialResult {
 };
 PolynomialResult quadraticDense(const Eigen::MatrixXcd& M, const Eigen::MatrixXcd& C, const Eigen::MatrixXcd& K,
                                 bool all = false, const std::string& massName = "mass");
+
+// The same for large sparse real M, C, K: the `nroots` roots with Im s >= 0 nearest
+// the shift (a point of the complex s plane, e.g. i omega to find the roots near
+// the frequency omega), ordered as quadraticDense orders them. Vectors are scaled
+// as there. Errors: a singular P(shift) (the shift is a root), no convergence, a
+// root whose residual |P(s) q| is not small.
+struct QuadraticSparseOptions {
+  int nroots = 10;
+  std::complex<double> shift{0.0, 2 * 3.14159265358979323846 * 0.1};  // i 2 pi 0.1 Hz
+  double tolerance = 1e-12;
+  int maxIterations = 2000;
+  std::string massName = "mass";
+};
+struct QuadraticSparseResult : PolynomialResult {
+  double maxResidual = 0;  // largest |P(s) q| / ((|s|^2 |M| + |s| |C| + |K|) |q|)
+  int operations = 0;      // shift-inverted products
+};
+QuadraticSparseResult quadraticSparse(const SpMat& M, const SpMat& C, const SpMat& K, const QuadraticSparseOptions& opt);
+
+// Sparse buckling: as bucklingDense, by shift-invert Lanczos on -Kg phi = mu K phi
+// (mu = 1/lambda; the largest positive mu are the lowest positive load factors);
+// K is factored once (CHOLMOD LL'), so it must be positive definite.
+BucklingResult bucklingSparse(const SpMat& K, const SpMat& Kg, int n, const std::string& stifName = "stiffness",
+                              const std::string& geomName = "geometric stiffness");
 
 // Generalized matrices of a basis: Phi' A Phi (eq. 3.11).
 Eigen::MatrixXd project(const SpMat& A, const Eigen::MatrixXd& phi);
