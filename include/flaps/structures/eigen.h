@@ -8,9 +8,10 @@
 // - Buckling (K + lambda Kg) phi = 0 (dense, dsygvd on -Kg phi = (1/lambda) K phi).
 // - Polynomial s^2 M + s C + K (C = viscous damping + gyroscopic, complex or
 //   unsymmetric): linearized to a 2n generalized problem and solved by QZ (zggev);
-//   for large sparse real models by shift-invert Arnoldi (Spectra's complex-shift
-//   solver) on that 2n pencil, the roots nearest a complex shift, each operator
-//   application one solve with a sparse LU of P(sigma) = sigma^2 M + sigma C + K.
+//   for large sparse real models by shift-invert Arnoldi (Spectra's GenEigsSolver
+//   on the real form of the complex shift-inverted 2n pencil) for the roots nearest
+//   a complex shift, each product one solve with a sparse LU of
+//   P(sigma) = sigma^2 M + sigma C + K.
 // - Sparse buckling by shift-invert Lanczos on K (CHOLMOD LL'), -Kg phi = mu K phi.
 //
 // Engines throw flaps::Error without a location; commands attach theirs.
