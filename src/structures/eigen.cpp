@@ -173,15 +173,11 @@ SpMat shifted(const SpMat& K, const SpMat& M, double sigma) {
   return A;
 }
 
-}  // namespace
-
-VibrationResult vibrationDense(const MatrixXd& K, const MatrixXd& M, const VibrationOptions& opt) {
-  checkPair(K, M, opt.stifName, opt.massName);
-  checkSymmetric(K, opt.stifName);
-  checkSymmetric(M, opt.massName);
-  const int n = static_cast<int>(K.rows());
-  MatrixXd a = K, b = M;
-  VectorXd w(n);
+// A phi = w B phi with B positive definite (LAPACK dsygvd, workspace queried first):
+// a's columns become the B-orthonormal eigenvectors, w the eigenvalues ascending.
+// Returns dsygvd's info (> n: B's leading minor of order info - n is not positive).
+int symmetricDefinite(MatrixXd& a, MatrixXd& b, VectorXd& w) {
+  const int n = static_cast<int>(a.rows());
   const int itype = 1;
   int info = 0, lwork = -1, liwork = -1, iw = 0;
   double wq = 0;
@@ -192,6 +188,19 @@ VibrationResult vibrationDense(const MatrixXd& K, const MatrixXd& M, const Vibra
   std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
   dsygvd_(&itype, "V", "L", &n, a.data(), &n, b.data(), &n, w.data(), work.data(), &lwork, iwork.data(), &liwork, &info,
           1, 1);
+  return info;
+}
+
+}  // namespace
+
+VibrationResult vibrationDense(const MatrixXd& K, const MatrixXd& M, const VibrationOptions& opt) {
+  checkPair(K, M, opt.stifName, opt.massName);
+  checkSymmetric(K, opt.stifName);
+  checkSymmetric(M, opt.massName);
+  const int n = static_cast<int>(K.rows());
+  MatrixXd a = K, b = M;
+  VectorXd w(n);
+  const int info = symmetricDefinite(a, b, w);
   if (info > n)
     throw Error(opt.massName + " is not positive definite (its leading minor of order " + std::to_string(info - n) +
                 " is not positive)");
@@ -341,16 +350,7 @@ BucklingResult bucklingDense(const MatrixXd& K, const MatrixXd& Kg, int nwant, c
   const int n = static_cast<int>(K.rows());
   MatrixXd a = -Kg, b = K;
   VectorXd w(n);
-  const int itype = 1;
-  int info = 0, lwork = -1, liwork = -1, iw = 0;
-  double wq = 0;
-  dsygvd_(&itype, "V", "L", &n, a.data(), &n, b.data(), &n, w.data(), &wq, &lwork, &iw, &liwork, &info, 1, 1);
-  lwork = static_cast<int>(wq);
-  liwork = iw;
-  std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
-  std::vector<int> iwork(static_cast<size_t>(std::max(1, liwork)));
-  dsygvd_(&itype, "V", "L", &n, a.data(), &n, b.data(), &n, w.data(), work.data(), &lwork, iwork.data(), &liwork, &info,
-          1, 1);
+  const int info = symmetricDefinite(a, b, w);
   if (info > n)
     throw Error(kName + " is not positive definite (leading minor of order " + std::to_string(info - n) +
                 "); buckling needs a supported structure");
